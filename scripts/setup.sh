@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# One-time, idempotent set-up of a Debian 12 machine for building and testing mssao.
+#
+# 1. Debian packages: lavapipe (Mesa's CPU Vulkan driver), the Khronos validation layer,
+#    the Vulkan loader and the static shaderc/glslang/SPIRV-Tools libraries.
+# 2. A combined static shaderc archive. The `shaderc` crate otherwise compiles shaderc from
+#    source (about 11 minutes on 2 cores). Debian's libshaderc_combined.a lacks glslang and its
+#    libshaderc.so cannot be linked alone, so we merge Debian's static libraries into one archive
+#    with `ar -M` and point SHADERC_LIB_DIR at it (see .cargo/config.toml).
+#
+# Run as root (or with sudo available). Safe to run again: it only does what is missing.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+combined_dir="$root/target/shaderc-combined"
+combined="$combined_dir/libshaderc_combined.a"
+
+packages=(
+  mesa-vulkan-drivers vulkan-validationlayers libvulkan1 libvulkan-dev vulkan-tools
+  libshaderc-dev glslang-dev glslang-tools spirv-tools
+)
+
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+libdir=/usr/lib/x86_64-linux-gnu
+if [ ! -f "$combined" ] || [ "$combined" -ot "$libdir/libshaderc_combined.a" ]; then
+  echo "setup: merging Debian's static shaderc/glslang/SPIRV-Tools into $combined"
+  mkdir -p "$combined_dir"
+  libs=(shaderc_combined glslang MachineIndependent GenericCodeGen OSDependent OGLCompiler HLSL
+        glslang-default-resource-limits SPIRV SPIRV-Tools-opt SPIRV-Tools)
+  script="CREATE $combined.tmp"$'\n'
+  for l in "${libs[@]}"; do
+    a="$libdir/lib$l.a"
+    [ -f "$a" ] || { echo "setup: $a is missing" >&2; exit 1; }
+    script+="ADDLIB $a"$'\n'
+  done
+  script+="SAVE"$'\n'"END"$'\n'
+  rm -f "$combined.tmp"
+  ar -M <<<"$script"
+  ranlib "$combined.tmp"
+  mv "$combined.tmp" "$combined"
+fi
+
+# The validation layer must be present: tests fail rather than skip without it.
+if ! ls /usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json >/dev/null 2>&1; then
+  echo "setup: VK_LAYER_KHRONOS_validation is not installed" >&2
+  exit 1
+fi
+echo "setup: ok"

@@ -1,0 +1,502 @@
+//! Small typed wrappers over raw `ash`: an image with its memory and view, the synchronization2
+//! barrier that moves an image from one use to the next, and a compute pipeline with its one
+//! descriptor set layout and push constants. Everything here is explicit: whoever creates a
+//! wrapper destroys it with the same device.
+
+use crate::error::{Result, VkContext};
+use ash::vk;
+
+/// How an image is being used at a point in the command stream: the pipeline stage and access
+/// of the last (or next) use, and the layout it is (or must be) in. This is the currency of
+/// every barrier the module places, and of the contract with the engine: inputs declare the
+/// state they were last written in, the output is documented by the state it is left in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ImageAccess {
+    /// Stages of the use.
+    pub stage: vk::PipelineStageFlags2,
+    /// Accesses of the use.
+    pub access: vk::AccessFlags2,
+    /// Layout during the use.
+    pub layout: vk::ImageLayout,
+}
+
+impl ImageAccess {
+    /// Nothing before: contents may be discarded.
+    pub const UNDEFINED: Self = Self {
+        stage: vk::PipelineStageFlags2::NONE,
+        access: vk::AccessFlags2::NONE,
+        layout: vk::ImageLayout::UNDEFINED,
+    };
+    /// Read and written as a storage image by compute shaders.
+    pub const COMPUTE_STORAGE: Self = Self {
+        stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::SHADER_STORAGE_READ.as_raw()
+                | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw(),
+        ),
+        layout: vk::ImageLayout::GENERAL,
+    };
+    /// Sampled or fetched by compute shaders.
+    pub const COMPUTE_SAMPLED: Self = Self {
+        stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
+        access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+    };
+    /// Sampled by fragment shaders.
+    pub const FRAGMENT_SAMPLED: Self = Self {
+        stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
+        access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+    };
+    /// Source of a transfer (readback).
+    pub const TRANSFER_SRC: Self = Self {
+        stage: vk::PipelineStageFlags2::COPY,
+        access: vk::AccessFlags2::TRANSFER_READ,
+        layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+    };
+    /// Destination of a transfer (upload).
+    pub const TRANSFER_DST: Self = Self {
+        stage: vk::PipelineStageFlags2::COPY,
+        access: vk::AccessFlags2::TRANSFER_WRITE,
+        layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+    };
+    /// Written as a depth attachment by a render pass.
+    pub const DEPTH_ATTACHMENT: Self = Self {
+        stage: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
+                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
+        ),
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
+                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
+        ),
+        layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+    };
+    /// Written as a colour attachment by a render pass.
+    pub const COLOR_ATTACHMENT: Self = Self {
+        stage: vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw()
+                | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw(),
+        ),
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    };
+}
+
+/// The barrier taking `image` from use `from` to use `to` (whole image, one mip, one layer).
+pub fn image_barrier(
+    image: vk::Image,
+    aspect: vk::ImageAspectFlags,
+    from: ImageAccess,
+    to: ImageAccess,
+) -> vk::ImageMemoryBarrier2<'static> {
+    vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(from.stage)
+        .src_access_mask(from.access)
+        .old_layout(from.layout)
+        .dst_stage_mask(to.stage)
+        .dst_access_mask(to.access)
+        .new_layout(to.layout)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(full_range(aspect))
+}
+
+/// Records one `vkCmdPipelineBarrier2` with the given image barriers (nothing if empty).
+pub fn cmd_barriers(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    barriers: &[vk::ImageMemoryBarrier2],
+) {
+    if barriers.is_empty() {
+        return;
+    }
+    let dep = vk::DependencyInfo::default().image_memory_barriers(barriers);
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };
+}
+
+pub(crate) fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: 1,
+    }
+}
+
+/// Index of a memory type allowed by `type_bits` with all of `flags`.
+pub(crate) fn memory_type(
+    props: &vk::PhysicalDeviceMemoryProperties,
+    type_bits: u32,
+    flags: vk::MemoryPropertyFlags,
+) -> Option<u32> {
+    (0..props.memory_type_count).find(|&i| {
+        type_bits & (1 << i) != 0
+            && props.memory_types[i as usize]
+                .property_flags
+                .contains(flags)
+    })
+}
+
+/// A 2D image with its own device-local memory and a view of the whole image.
+#[derive(Debug)]
+pub struct GpuImage {
+    /// The image.
+    pub image: vk::Image,
+    /// A view of its one mip and layer.
+    pub view: vk::ImageView,
+    memory: vk::DeviceMemory,
+    /// Its format.
+    pub format: vk::Format,
+    /// Its size.
+    pub extent: vk::Extent2D,
+    /// Bytes of device memory it holds.
+    pub bytes: u64,
+}
+
+impl GpuImage {
+    /// Creates the image, allocates and binds its memory and makes its view. On failure nothing
+    /// is left behind.
+    pub fn new(
+        device: &ash::Device,
+        memory_props: &vk::PhysicalDeviceMemoryProperties,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
+        let aspect = aspect_of(format);
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        let image = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
+        let requirements = unsafe { device.get_image_memory_requirements(image) };
+        let Some(type_index) = memory_type(
+            memory_props,
+            requirements.memory_type_bits,
+            vk::MemoryPropertyFlags::DEVICE_LOCAL,
+        ) else {
+            unsafe { device.destroy_image(image, None) };
+            return Err(crate::Error::MissingFeature(
+                "a device-local memory type for images",
+            ));
+        };
+        let alloc = vk::MemoryAllocateInfo::default()
+            .allocation_size(requirements.size)
+            .memory_type_index(type_index);
+        let memory = match unsafe { device.allocate_memory(&alloc, None) } {
+            Ok(m) => m,
+            Err(result) => {
+                unsafe { device.destroy_image(image, None) };
+                return Err(crate::Error::Vulkan {
+                    call: "vkAllocateMemory",
+                    result,
+                });
+            }
+        };
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(image)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(format)
+            .subresource_range(full_range(aspect));
+        let view = unsafe { device.bind_image_memory(image, memory, 0) }
+            .and_then(|()| unsafe { device.create_image_view(&view_info, None) });
+        match view {
+            Ok(view) => Ok(Self {
+                image,
+                view,
+                memory,
+                format,
+                extent,
+                bytes: requirements.size,
+            }),
+            Err(result) => {
+                unsafe {
+                    device.destroy_image(image, None);
+                    device.free_memory(memory, None);
+                }
+                Err(crate::Error::Vulkan {
+                    call: "vkBindImageMemory/vkCreateImageView",
+                    result,
+                })
+            }
+        }
+    }
+
+    /// Destroys view, image and memory.
+    pub fn destroy(&self, device: &ash::Device) {
+        unsafe {
+            device.destroy_image_view(self.view, None);
+            device.destroy_image(self.image, None);
+            device.free_memory(self.memory, None);
+        }
+    }
+}
+
+/// The aspect a view of `format` covers.
+pub fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
+    match format {
+        vk::Format::D32_SFLOAT | vk::Format::D16_UNORM | vk::Format::X8_D24_UNORM_PACK32 => {
+            vk::ImageAspectFlags::DEPTH
+        }
+        _ => vk::ImageAspectFlags::COLOR,
+    }
+}
+
+/// A compute pipeline with its single descriptor set layout and push-constant range.
+pub struct ComputePipeline {
+    /// The pipeline.
+    pub pipeline: vk::Pipeline,
+    /// Its layout: one set, one push-constant range.
+    pub layout: vk::PipelineLayout,
+    /// The layout of its one descriptor set.
+    pub set_layout: vk::DescriptorSetLayout,
+    push_size: u32,
+}
+
+impl ComputePipeline {
+    /// Builds the pipeline from embedded SPIR-V; `bindings` are the descriptor types of
+    /// bindings 0, 1, ... (each a single descriptor unless `counts` says otherwise).
+    pub fn new(
+        device: &ash::Device,
+        spirv: &[u32],
+        bindings: &[(vk::DescriptorType, u32)],
+        push_size: u32,
+        immutable_sampler: Option<vk::Sampler>,
+    ) -> Result<Self> {
+        let samplers: Vec<vk::Sampler> = immutable_sampler.into_iter().collect();
+        let binding_infos: Vec<_> = bindings
+            .iter()
+            .enumerate()
+            .map(|(i, &(ty, count))| {
+                let b = vk::DescriptorSetLayoutBinding::default()
+                    .binding(i as u32)
+                    .descriptor_type(ty)
+                    .descriptor_count(count)
+                    .stage_flags(vk::ShaderStageFlags::COMPUTE);
+                if ty == vk::DescriptorType::COMBINED_IMAGE_SAMPLER && !samplers.is_empty() {
+                    // One immutable sampler repeated for each array element.
+                    b.immutable_samplers(&samplers[..1])
+                } else {
+                    b
+                }
+            })
+            .collect();
+        let set_layout = unsafe {
+            device.create_descriptor_set_layout(
+                &vk::DescriptorSetLayoutCreateInfo::default().bindings(&binding_infos),
+                None,
+            )
+        }
+        .vk("vkCreateDescriptorSetLayout")?;
+        let ranges = [vk::PushConstantRange {
+            stage_flags: vk::ShaderStageFlags::COMPUTE,
+            offset: 0,
+            size: push_size,
+        }];
+        let set_layouts = [set_layout];
+        let mut layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
+        if push_size > 0 {
+            layout_info = layout_info.push_constant_ranges(&ranges);
+        }
+        let layout = match unsafe { device.create_pipeline_layout(&layout_info, None) } {
+            Ok(l) => l,
+            Err(result) => {
+                unsafe { device.destroy_descriptor_set_layout(set_layout, None) };
+                return Err(crate::Error::Vulkan {
+                    call: "vkCreatePipelineLayout",
+                    result,
+                });
+            }
+        };
+        let pipeline = create_compute_pipeline(device, spirv, layout);
+        match pipeline {
+            Ok(pipeline) => Ok(Self {
+                pipeline,
+                layout,
+                set_layout,
+                push_size,
+            }),
+            Err(e) => {
+                unsafe {
+                    device.destroy_pipeline_layout(layout, None);
+                    device.destroy_descriptor_set_layout(set_layout, None);
+                }
+                Err(e)
+            }
+        }
+    }
+
+    /// Binds the pipeline and `set`, pushes `push` and dispatches enough workgroups of
+    /// `group` x `group` invocations to cover `extent`.
+    pub fn dispatch(
+        &self,
+        device: &ash::Device,
+        cmd: vk::CommandBuffer,
+        set: vk::DescriptorSet,
+        push: &[u8],
+        extent: vk::Extent2D,
+        group: u32,
+    ) {
+        debug_assert_eq!(push.len() as u32, self.push_size);
+        unsafe {
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            device.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                self.layout,
+                0,
+                &[set],
+                &[],
+            );
+            if !push.is_empty() {
+                device.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
+            }
+            device.cmd_dispatch(
+                cmd,
+                extent.width.div_ceil(group),
+                extent.height.div_ceil(group),
+                1,
+            );
+        }
+    }
+
+    /// Destroys pipeline, layout and set layout.
+    pub fn destroy(&self, device: &ash::Device) {
+        unsafe {
+            device.destroy_pipeline(self.pipeline, None);
+            device.destroy_pipeline_layout(self.layout, None);
+            device.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}
+
+fn create_compute_pipeline(
+    device: &ash::Device,
+    spirv: &[u32],
+    layout: vk::PipelineLayout,
+) -> Result<vk::Pipeline> {
+    let module = unsafe {
+        device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(spirv), None)
+    }
+    .vk("vkCreateShaderModule")?;
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module)
+        .name(c"main");
+    let info = vk::ComputePipelineCreateInfo::default()
+        .stage(stage)
+        .layout(layout);
+    let result =
+        unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) };
+    unsafe { device.destroy_shader_module(module, None) };
+    result
+        .map(|p| p[0])
+        .map_err(|(_, result)| crate::Error::Vulkan {
+            call: "vkCreateComputePipelines",
+            result,
+        })
+}
+
+/// Views a plain-old-data push-constant struct as bytes. `T` must be `#[repr(C)]` with only
+/// 4-byte scalar fields (no padding).
+pub fn as_bytes<T: Copy>(value: &T) -> &[u8] {
+    // SAFETY: T is a #[repr(C)] struct of f32/u32/i32 fields without padding (checked by the
+    // callers' size assertions); reading it as bytes is defined.
+    unsafe {
+        std::slice::from_raw_parts((value as *const T).cast::<u8>(), std::mem::size_of::<T>())
+    }
+}
+
+/// One image descriptor to write: `binding[array_element]` of a set.
+#[derive(Clone, Copy, Debug)]
+pub struct ImageDescriptor {
+    /// The binding number.
+    pub binding: u32,
+    /// Index in an arrayed binding (0 otherwise).
+    pub array_element: u32,
+    /// Storage image, sampled image or combined image sampler.
+    pub ty: vk::DescriptorType,
+    /// The view.
+    pub view: vk::ImageView,
+    /// The layout the image is in when the set is used.
+    pub layout: vk::ImageLayout,
+}
+
+/// Writes image descriptors into `set` in one `vkUpdateDescriptorSets` call.
+pub fn write_image_descriptors(
+    device: &ash::Device,
+    set: vk::DescriptorSet,
+    descriptors: &[ImageDescriptor],
+) {
+    let infos: Vec<[vk::DescriptorImageInfo; 1]> = descriptors
+        .iter()
+        .map(|d| {
+            [vk::DescriptorImageInfo {
+                sampler: vk::Sampler::null(),
+                image_view: d.view,
+                image_layout: d.layout,
+            }]
+        })
+        .collect();
+    let writes: Vec<_> = descriptors
+        .iter()
+        .zip(&infos)
+        .map(|(d, info)| {
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(d.binding)
+                .dst_array_element(d.array_element)
+                .descriptor_type(d.ty)
+                .image_info(info)
+        })
+        .collect();
+    unsafe { device.update_descriptor_sets(&writes, &[]) };
+}
+
+/// A descriptor pool sized for `sets` sets holding `per_type` descriptors in all.
+pub fn create_descriptor_pool(
+    device: &ash::Device,
+    max_sets: u32,
+    per_type: &[(vk::DescriptorType, u32)],
+) -> Result<vk::DescriptorPool> {
+    let sizes: Vec<_> = per_type
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|&(ty, descriptor_count)| vk::DescriptorPoolSize {
+            ty,
+            descriptor_count,
+        })
+        .collect();
+    let info = vk::DescriptorPoolCreateInfo::default()
+        .max_sets(max_sets)
+        .pool_sizes(&sizes);
+    unsafe { device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")
+}
+
+/// Allocates one set of `layout` from `pool`.
+pub fn allocate_set(
+    device: &ash::Device,
+    pool: vk::DescriptorPool,
+    layout: vk::DescriptorSetLayout,
+) -> Result<vk::DescriptorSet> {
+    let layouts = [layout];
+    let info = vk::DescriptorSetAllocateInfo::default()
+        .descriptor_pool(pool)
+        .set_layouts(&layouts);
+    unsafe { device.allocate_descriptor_sets(&info) }
+        .map(|s| s[0])
+        .vk("vkAllocateDescriptorSets")
+}
