@@ -1,5 +1,5 @@
 #version 460
-// Harness self-test: writes a pattern that the CPU can predict exactly.
+// Harness self-test: writes a pattern the CPU can predict exactly.
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 0, rgba8ui) uniform writeonly uimage2D pattern;
 layout(push_constant) uniform Push { uvec2 extent; uint seed; } pc;

@@ -500,3 +500,41 @@ pub fn allocate_set(
         .map(|s| s[0])
         .vk("vkAllocateDescriptorSets")
 }
+
+/// Writes a uniform-buffer descriptor (`range` bytes at `offset`) into `binding` of `set`.
+pub fn write_uniform_descriptor(
+    device: &ash::Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    buffer: vk::Buffer,
+    offset: u64,
+    range: u64,
+) {
+    let info = [vk::DescriptorBufferInfo {
+        buffer,
+        offset,
+        range,
+    }];
+    let write = vk::WriteDescriptorSet::default()
+        .dst_set(set)
+        .dst_binding(binding)
+        .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+        .buffer_info(&info);
+    unsafe { device.update_descriptor_sets(&[write], &[]) };
+}
+
+/// A global memory barrier: everything `from` wrote is visible to `to`.
+pub fn cmd_memory_barrier(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    from: ImageAccess,
+    to: ImageAccess,
+) {
+    let barrier = vk::MemoryBarrier2::default()
+        .src_stage_mask(from.stage)
+        .src_access_mask(from.access)
+        .dst_stage_mask(to.stage)
+        .dst_access_mask(to.access);
+    let dep = vk::DependencyInfo::default().memory_barriers(std::slice::from_ref(&barrier));
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };
+}

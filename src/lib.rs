@@ -4,10 +4,24 @@
 //! module in raw `ash`.
 
 pub mod error;
+pub mod frame;
 pub mod gpu;
 pub mod harness;
+mod mssao;
+pub mod passes;
+pub mod reference;
+pub mod settings;
 
 pub use error::{Error, Result};
+pub use frame::{Camera, FrameInputs, InputImage};
+pub use gpu::ImageAccess;
+pub use mssao::{
+    Config, DebugImages, DeviceContext, Mssao, Output, PassTiming, CHAIN_FORMAT, DEPTH_FORMATS,
+    HISTORY_FORMAT, LEVEL_AO_FORMAT, NORMAL_FORMATS, OUTPUT_FORMAT,
+};
+pub use settings::{
+    DepthConvention, LevelChoice, Levels, NormalSpace, OutputValue, Preset, Settings,
+};
 
 /// SPIR-V of every shader under `glsl/`, compiled by `build.rs`.
 pub mod shaders {

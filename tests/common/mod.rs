@@ -1,6 +1,9 @@
 //! Shared by the integration tests: the validation gate.
 #![allow(dead_code)]
 
+pub mod engine;
+pub mod scene;
+
 use mssao::harness::{Harness, HarnessOptions, ValidationMessage};
 
 /// A harness with validation and synchronization validation on. Fails the test (never skips)

@@ -1,0 +1,62 @@
+#version 460
+// Finest-level pass (full resolution): per-level AO with the Poisson disk, the bilateral
+// upsample of level 1 and the final combine 1 - (1 - max)(1 - average), then temporal
+// reprojection; writes the output image and this frame's history. The engine's depth around
+// the tile is read once into workgroup memory; the sampling apron is ceil(r_max).
+#include "common.glsl"
+
+layout(local_size_x = 16, local_size_y = 16) in;
+layout(set = 0, binding = 1) uniform sampler2D engine_depth;
+layout(set = 0, binding = 2) uniform sampler2D engine_normal;
+layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D coarser_chain;
+layout(set = 0, binding = 4, rgba16f) uniform readonly image2D coarser_ao;
+layout(set = 0, binding = 5, r32ui) uniform uimage2D history[2];
+layout(set = 0, binding = 6, r16f) uniform writeonly image2D ao_out;
+
+const int MAX_SIDE = 16 + 2 * 8;
+shared float tile_depth[MAX_SIDE * MAX_SIDE];
+ivec2 tile_origin;
+int tile_side;
+
+float tile_depth_at(ivec2 q) {
+    ivec2 t = q - tile_origin;
+    return tile_depth[t.y * tile_side + t.x];
+}
+uint read_history(ivec2 p) { return imageLoad(history[frame.flags.w], p).x; }
+
+#include "level_ao.glsl"
+#include "upsample.glsl"
+#include "temporal.glsl"
+
+void main() {
+    uint lid = gl_LocalInvocationIndex;
+    ivec2 group_origin = ivec2(gl_WorkGroupID.xy) * 16;
+    ivec2 extent = ivec2(pc.dst_extent);
+    int apron = int(frame.flags.y);
+    tile_side = 16 + 2 * apron;
+    tile_origin = group_origin - apron;
+    for (int i = int(lid); i < tile_side * tile_side; i += 256) {
+        ivec2 q = clamp(tile_origin + ivec2(i % tile_side, i / tile_side), ivec2(0), extent - 1);
+        tile_depth[i] = eye_depth(texelFetch(engine_depth, q, 0).r);
+    }
+    if (pc.coarser == 1u) load_coarser_tile(group_origin, lid);
+    barrier();
+
+    ivec2 p = group_origin + ivec2(gl_LocalInvocationID.xy);
+    if (any(greaterThanEqual(p, extent))) return;
+    float d = tile_depth_at(p);
+    float occlusion = 0.0;
+    if (d != 0.0) {
+        vec3 pos = eye_position(p, 1u, d);
+        vec3 raw = texelFetch(engine_normal, p, 0).xyz;
+        if (frame.flags.x == 1u) raw = raw * 2.0 - 1.0;
+        vec3 n = safe_normal(mat3(frame.normal_to_view) * raw, pos);
+        vec2 ao = ao_poisson(p, extent, d, n);
+        vec3 coarser = pc.coarser == 1u ? upsample_coarser(p, group_origin, d, n) : vec3(0.0);
+        vec3 c = combine(coarser, ao.x, ao.y);
+        occlusion = temporal_blend(pos, 1.0 - (1.0 - c.x) * (1.0 - c.y), extent);
+    }
+    imageStore(history[1u - frame.flags.w], p, uvec4(pack_history(occlusion, d)));
+    float value = frame.temporal.w != 0.0 ? 1.0 - occlusion : occlusion;
+    imageStore(ao_out, p, vec4(value));
+}

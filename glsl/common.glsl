@@ -1,0 +1,88 @@
+// Shared by every MSSAO pass: the frame constants, the per-dispatch push constants, eye-space
+// reconstruction, the G-buffer chain encoding and the bilateral weights. Each function here has
+// a twin with the same name in src/reference/ (the CPU reference).
+
+// Mirrors `FrameConstants` in src/frame_constants.rs (std140).
+layout(set = 0, binding = 0, std140) uniform Frame {
+    vec4 proj;            // P[0][0], P[1][1], P[2][0], P[2][1]
+    vec4 depth_params;    // P[2][2], P[3][2], sky depth value, unused
+    vec4 extent;          // full-resolution width, height, 1/width, 1/height
+    vec4 ao_params;       // d_max, r_max, d_threshold, blur (0 or 1)
+    vec4 weights;         // t_z, t_n, depth-difference scale, normal offset
+    vec4 temporal;        // history weight, history valid (0/1), acceptance threshold, output accessibility (0/1)
+    mat4 reproject;       // current eye space -> previous clip space
+    mat4 normal_to_view;  // engine normal space -> eye space (upper 3x3)
+    uvec4 flags;          // normal encoding (0 signed, 1 unorm), apron, level count, history read index
+} frame;
+
+// Per dispatch: which level, its size and the size of the level it reads.
+layout(push_constant) uniform Level {
+    uvec2 dst_extent;
+    uvec2 src_extent;
+    uint level;
+    uint scale;       // 2^level
+    uint coarser;     // 1 when a coarser level exists to upsample from
+    uint pad;
+} pc;
+
+// Eye depth (positive distance along -z) from a depth-buffer value; 0 for sky or anything that
+// does not give a finite positive depth (infinite far plane, depth exactly at far).
+float eye_depth(float raw) {
+    if (raw == frame.depth_params.z) return 0.0;
+    float d = frame.depth_params.y / (raw + frame.depth_params.x);
+    return (d > 0.0 && d < 3.0e38) ? d : 0.0;
+}
+
+// Eye-space position of the centre of pixel `p` at a level of scale `scale`, at eye depth `d`.
+vec3 eye_position(ivec2 p, uint scale, float d) {
+    vec2 uv = (vec2(p) + 0.5) * float(scale) * frame.extent.zw;
+    vec2 ndc = uv * 2.0 - 1.0;
+    return vec3(d * (ndc.x + frame.proj.z) / frame.proj.x, d * (ndc.y + frame.proj.w) / frame.proj.y, -d);
+}
+
+// A normal that is zero (or not finite) is taken to face the camera.
+vec3 safe_normal(vec3 n, vec3 pos) {
+    float len2 = dot(n, n);
+    if (!(len2 > 1e-12) || isinf(len2)) return normalize(-pos);
+    return n * inversesqrt(len2);
+}
+
+// Octahedral encoding of a unit normal into two snorm16 values.
+vec2 oct_wrap(vec2 v) {
+    return (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0);
+}
+uint encode_normal(vec3 n) {
+    n /= (abs(n.x) + abs(n.y) + abs(n.z));
+    vec2 e = n.z >= 0.0 ? n.xy : oct_wrap(n.xy);
+    return packSnorm2x16(e);
+}
+vec3 decode_normal(uint bits) {
+    vec2 e = unpackSnorm2x16(bits);
+    vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    float t = max(-n.z, 0.0);
+    n.x += n.x >= 0.0 ? -t : t;
+    n.y += n.y >= 0.0 ? -t : t;
+    return normalize(n);
+}
+
+// One texel of the downsampled G-buffer chain: eye depth bits (0 = sky) and the packed normal.
+uvec2 encode_gbuffer(float d, vec3 n) { return uvec2(floatBitsToUint(d), encode_normal(n)); }
+
+// The bilateral weight between a pixel (depth d, normal n) and a neighbour (dk, nk).
+float bilateral_weight(float d, vec3 n, float dk, vec3 nk) {
+    float wz = pow(1.0 / (1.0 + frame.weights.z * abs(dk - d)), frame.weights.x);
+    float wn = pow((dot(n, nk) + 1.0 + frame.weights.w) / (2.0 + frame.weights.w), frame.weights.y);
+    return wz * wn;
+}
+
+// The falloff rho(d) = 1 - min(1, d^2 / d_max^2).
+float falloff(float dist2) {
+    float dmax = frame.ao_params.x;
+    return 1.0 - min(1.0, dist2 / (dmax * dmax));
+}
+
+// Projected radius of influence in pixels of a level of scale `scale`, at eye depth d, capped.
+float projected_radius(float d, uint scale) {
+    float pixels_per_unit = 0.5 * frame.extent.y / float(scale) * abs(frame.proj.y) / d;
+    return min(frame.ao_params.y, frame.ao_params.x * pixels_per_unit);
+}

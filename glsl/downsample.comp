@@ -1,0 +1,62 @@
+#version 460
+// Downsample pass: one level of the G-buffer chain from the level below it. Level 1 reads the
+// engine's depth and normal images; deeper levels read the chain. Median-of-4 rule: sort the
+// four children by eye depth (sky sorts last); if the farthest minus the nearest is within
+// d_threshold take the mean of the two middle children, otherwise the second nearest alone, so
+// that no parent averages across a depth edge. CPU twin: src/reference/downsample.rs.
+#include "common.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 1) uniform sampler2D engine_depth;
+layout(set = 0, binding = 2) uniform sampler2D engine_normal;
+layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D src_chain;
+layout(set = 0, binding = 4, rg32ui) uniform writeonly uimage2D dst_chain;
+
+// Depth and normal of a full-resolution texel, decoded into eye space.
+void read_engine(ivec2 p, out float d, out vec3 n) {
+    d = eye_depth(texelFetch(engine_depth, p, 0).r);
+    vec3 raw = texelFetch(engine_normal, p, 0).xyz;
+    if (frame.flags.x == 1u) raw = raw * 2.0 - 1.0;
+    n = safe_normal(mat3(frame.normal_to_view) * raw, eye_position(p, 1u, max(d, 1.0)));
+}
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(uvec2(p), pc.dst_extent))) return;
+    ivec2 last = ivec2(pc.src_extent) - 1;
+    float z[4];
+    vec3 n[4];
+    for (int k = 0; k < 4; ++k) {
+        ivec2 c = min(2 * p + ivec2(k & 1, k >> 1), last);
+        if (pc.level == 1u) {
+            read_engine(c, z[k], n[k]);
+        } else {
+            uvec2 t = imageLoad(src_chain, c).xy;
+            z[k] = uintBitsToFloat(t.x);
+            n[k] = decode_normal(t.y);
+        }
+        if (z[k] == 0.0) z[k] = 1.0 / 0.0; // sky sorts after every surface
+    }
+    // Sorting network (same order as the reference): ties keep a fixed, shared order.
+    const ivec2 NETWORK[5] = ivec2[](ivec2(0, 1), ivec2(2, 3), ivec2(0, 2), ivec2(1, 3), ivec2(1, 2));
+    for (int s = 0; s < 5; ++s) {
+        int a = NETWORK[s].x, b = NETWORK[s].y;
+        if (z[b] < z[a]) {
+            float tz = z[a]; z[a] = z[b]; z[b] = tz;
+            vec3 tn = n[a]; n[a] = n[b]; n[b] = tn;
+        }
+    }
+    float d;
+    vec3 normal;
+    if (z[3] - z[0] <= frame.ao_params.z) {
+        d = 0.5 * (z[1] + z[2]);
+        vec3 sum = n[1] + n[2];
+        // Opposite normals average to zero: keep the nearer child's.
+        normal = dot(sum, sum) > 1e-12 ? normalize(sum) : n[1];
+    } else {
+        d = z[1];
+        normal = n[1];
+    }
+    if (isinf(d)) d = 0.0;
+    imageStore(dst_chain, p, uvec4(encode_gbuffer(d, normal), 0u, 0u));
+}

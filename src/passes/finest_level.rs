@@ -1,0 +1,54 @@
+//! The finest-level pass (`glsl/ao_finest.comp`): Poisson AO at full resolution, upsample of
+//! level 1, final combine and temporal reprojection; writes the output and the history.
+
+use super::{storage, SAMPLED, STORAGE, UNIFORM};
+use crate::error::Result;
+use crate::gpu::{self, ComputePipeline, ImageDescriptor};
+use ash::vk;
+
+/// Workgroup side (the shader's tile).
+pub const GROUP: u32 = 16;
+
+pub(crate) fn pipeline(device: &ash::Device, sampler: vk::Sampler) -> Result<ComputePipeline> {
+    ComputePipeline::new(
+        device,
+        crate::shaders::AO_FINEST_COMP,
+        &[
+            UNIFORM,
+            SAMPLED,
+            SAMPLED,
+            STORAGE,
+            STORAGE,
+            (vk::DescriptorType::STORAGE_IMAGE, 2),
+            STORAGE,
+        ],
+        std::mem::size_of::<crate::frame::LevelPush>() as u32,
+        Some(sampler),
+    )
+}
+
+/// Binds level 1's chain and AO (dummies with one level), both history images and the output.
+pub(crate) fn write_images(
+    device: &ash::Device,
+    set: vk::DescriptorSet,
+    coarser_chain: vk::ImageView,
+    coarser_ao: vk::ImageView,
+    history: [vk::ImageView; 2],
+    output: vk::ImageView,
+) {
+    let history_descriptor = |i: usize| ImageDescriptor {
+        array_element: i as u32,
+        ..storage(5, history[i])
+    };
+    gpu::write_image_descriptors(
+        device,
+        set,
+        &[
+            storage(3, coarser_chain),
+            storage(4, coarser_ao),
+            history_descriptor(0),
+            history_descriptor(1),
+            storage(6, output),
+        ],
+    );
+}

@@ -1,0 +1,202 @@
+//! The CPU reference: every GPU pass in Rust with the same semantics (same sample patterns,
+//! same rounding of coordinates at odd sizes, same encodings of the intermediate images), so
+//! tests can compare the two texel by texel. One file per stage, each named after its shader
+//! include; [`run_frame`] composes them in the order `Mssao::record` dispatches them.
+
+// `!(x > y)` is deliberate throughout: NaN must fail these tests, as it does in the shaders.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod ao;
+mod downsample;
+mod encoding;
+mod temporal;
+mod upsample;
+
+pub use ao::{ao_grid, ao_poisson, blur, poisson_disk};
+pub use downsample::{downsample, downsample_first};
+pub use encoding::{decode_normal, encode_normal, f16_round, f16_to_f32, f32_to_f16, safe_normal};
+pub use temporal::{history_ao, history_depth, pack_history, temporal_blend};
+pub use upsample::{combine, upsample_coarser};
+
+use crate::frame::FrameConstants;
+use glam::Vec3;
+
+/// The engine's G-buffer as the module sees it: raw depth-buffer values and decoded normals
+/// (already mapped to [-1, 1] for unorm formats, still in the engine's space).
+#[derive(Clone, Debug)]
+pub struct GBuffer {
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// Depth-buffer values, row-major.
+    pub depth: Vec<f32>,
+    /// Normals, row-major.
+    pub normal: Vec<Vec3>,
+}
+
+impl GBuffer {
+    /// Eye depth and eye-space normal of texel `p`, as the shaders read them.
+    pub fn texel(&self, fc: &FrameConstants, p: [i32; 2]) -> (f32, Vec3) {
+        let i = (p[1] as u32 * self.width + p[0] as u32) as usize;
+        let d = fc.eye_depth(self.depth[i]);
+        let m = glam::Mat3::from_mat4(glam::Mat4::from_cols_array_2d(&fc.normal_to_view));
+        let n = safe_normal(m * self.normal[i], fc.eye_position(p, 1, d.max(1.0)));
+        (d, n)
+    }
+}
+
+/// One level of the downsampled chain, as the GPU stores it: eye depth (0 = sky) and the
+/// octahedral-packed normal of each texel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainLevel {
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// 2^level.
+    pub scale: u32,
+    /// Eye depths, row-major.
+    pub depth: Vec<f32>,
+    /// Packed normals, row-major.
+    pub normal: Vec<u32>,
+}
+
+impl ChainLevel {
+    pub(crate) fn index(&self, p: [i32; 2]) -> usize {
+        (p[1] as u32 * self.width + p[0] as u32) as usize
+    }
+}
+
+/// A level's (max, average, count) after the combine, as stored (rounded to f16).
+pub type LevelValue = [f32; 3];
+
+/// Everything one frame computes.
+#[derive(Clone, Debug)]
+pub struct FrameResult {
+    /// Levels 1..L-1 of the chain.
+    pub chain: Vec<ChainLevel>,
+    /// (max, average, count) of levels 1..L-1.
+    pub level_ao: Vec<Vec<LevelValue>>,
+    /// The output image's values (occlusion or accessibility as set).
+    pub output: Vec<f32>,
+    /// The history this frame writes.
+    pub history: Vec<u32>,
+}
+
+/// Extent of each level (level 0 first): halving, rounding up.
+pub fn level_extents(width: u32, height: u32, levels: u32) -> Vec<(u32, u32)> {
+    let mut out = vec![(width, height)];
+    for _ in 1..levels {
+        let (w, h) = *out.last().unwrap();
+        out.push((w.div_ceil(2), h.div_ceil(2)));
+    }
+    out
+}
+
+/// One whole frame on the CPU: downsample, coarse levels from the coarsest up, the finest
+/// level with temporal reprojection against `history` (read when the constants say so).
+pub fn run_frame(
+    fc: &FrameConstants,
+    gbuffer: &GBuffer,
+    levels: u32,
+    history: &[u32],
+) -> FrameResult {
+    let mut chain: Vec<ChainLevel> = Vec::new();
+    for level in 1..levels {
+        let next = match chain.last() {
+            None => downsample_first(fc, gbuffer),
+            Some(prev) => downsample(fc, prev),
+        };
+        debug_assert_eq!(next.scale, 1 << level);
+        chain.push(next);
+    }
+    let mut level_ao: Vec<Vec<LevelValue>> = vec![Vec::new(); chain.len()];
+    for i in (0..chain.len()).rev() {
+        let coarser = chain.get(i + 1).map(|c| (c, level_ao[i + 1].as_slice()));
+        level_ao[i] = coarse_level(fc, &chain[i], coarser);
+    }
+    let coarser = chain.first().map(|c| (c, level_ao[0].as_slice()));
+    let (output, history) = finest_level(fc, gbuffer, coarser, history);
+    FrameResult {
+        chain,
+        level_ao,
+        output,
+        history,
+    }
+}
+
+/// The coarse-level pass (`ao_coarse.comp`): grid AO, blur, upsample, combine; values rounded
+/// to f16 as the rgba16f image stores them.
+pub fn coarse_level(
+    fc: &FrameConstants,
+    level: &ChainLevel,
+    coarser: Option<(&ChainLevel, &[LevelValue])>,
+) -> Vec<LevelValue> {
+    let (w, h) = (level.width as i32, level.height as i32);
+    let raw: Vec<[f32; 2]> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| [x, y]))
+        .map(|p| {
+            let i = level.index(p);
+            ao_grid(fc, level, p, level.depth[i], decode_normal(level.normal[i]))
+        })
+        .collect();
+    let mut out = Vec::with_capacity(raw.len());
+    for y in 0..h {
+        for x in 0..w {
+            let p = [x, y];
+            let i = level.index(p);
+            let d = level.depth[i];
+            if d == 0.0 {
+                out.push([0.0; 3]);
+                continue;
+            }
+            let n = decode_normal(level.normal[i]);
+            let ao = if fc.ao_params[3] != 0.0 {
+                blur(fc, level, &raw, p)
+            } else {
+                raw[i][0]
+            };
+            let up = coarser.map_or([0.0; 3], |(c, v)| upsample_coarser(fc, c, v, p, d, n));
+            let [m, a, c] = combine(up, ao, raw[i][1]);
+            out.push([f16_round(m), f16_round(a), f16_round(c)]);
+        }
+    }
+    out
+}
+
+/// The finest-level pass (`ao_finest.comp`): Poisson AO, upsample of level 1, final combine,
+/// temporal blend. Returns the output values and the history written.
+pub fn finest_level(
+    fc: &FrameConstants,
+    gbuffer: &GBuffer,
+    coarser: Option<(&ChainLevel, &[LevelValue])>,
+    history: &[u32],
+) -> (Vec<f32>, Vec<u32>) {
+    let (w, h) = (gbuffer.width as i32, gbuffer.height as i32);
+    let depth: Vec<f32> = gbuffer.depth.iter().map(|&z| fc.eye_depth(z)).collect();
+    let mut output = Vec::with_capacity(depth.len());
+    let mut history_out = Vec::with_capacity(depth.len());
+    for y in 0..h {
+        for x in 0..w {
+            let p = [x, y];
+            let (d, n) = gbuffer.texel(fc, p);
+            let mut occlusion = 0.0;
+            if d != 0.0 {
+                let pos = fc.eye_position(p, 1, d);
+                let [ao, count] = ao_poisson(fc, &depth, w, h, p, d, n);
+                let up = coarser.map_or([0.0; 3], |(c, v)| upsample_coarser(fc, c, v, p, d, n));
+                let [m, a, _] = combine(up, ao, count);
+                occlusion = temporal_blend(fc, pos, 1.0 - (1.0 - m) * (1.0 - a), w, h, history);
+            }
+            history_out.push(pack_history(occlusion, d));
+            let value = if fc.temporal[3] != 0.0 {
+                1.0 - occlusion
+            } else {
+                occlusion
+            };
+            output.push(f16_round(value));
+        }
+    }
+    (output, history_out)
+}

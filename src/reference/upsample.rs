@@ -1,0 +1,69 @@
+//! Twin of `glsl/upsample.glsl`.
+
+use super::{decode_normal, ChainLevel, LevelValue};
+use crate::frame::FrameConstants;
+use glam::Vec3;
+
+/// The bilateral weight between a texel (d, n) and a neighbour (dk, nk).
+pub fn bilateral_weight(fc: &FrameConstants, d: f32, n: Vec3, dk: f32, nk: Vec3) -> f32 {
+    let [tz, tn, scale, offset] = fc.weights;
+    let wz = (1.0 / (1.0 + scale * (dk - d).abs())).powf(tz);
+    let wn = ((n.dot(nk) + 1.0 + offset) / (2.0 + offset)).powf(tn);
+    wz * wn
+}
+
+/// Bilateral upsample at texel `p` of the level below `coarse`: the weighted mean of the 4
+/// nearest coarse texels' (max, sum, count), falling back to the texel containing `p` when
+/// every weight is zero. Returns (max, sum, count).
+pub fn upsample_coarser(
+    fc: &FrameConstants,
+    coarse: &ChainLevel,
+    values: &[LevelValue],
+    p: [i32; 2],
+    d: f32,
+    n: Vec3,
+) -> [f32; 3] {
+    let last = [coarse.width as i32 - 1, coarse.height as i32 - 1];
+    let c0 = [((p[0] + 1) >> 1) - 1, ((p[1] + 1) >> 1) - 1];
+    let f = [
+        if p[0] & 1 == 0 { 0.75 } else { 0.25 },
+        if p[1] & 1 == 0 { 0.75 } else { 0.25 },
+    ];
+    let value = |c: [i32; 2]| {
+        let [m, a, k] = values[coarse.index(c)];
+        Vec3::new(m, a * k, k)
+    };
+    let mut acc = Vec3::ZERO;
+    let mut wsum = 0.0;
+    for k in 0..4 {
+        let o = [k & 1, k >> 1];
+        let c = [
+            (c0[0] + o[0]).clamp(0, last[0]),
+            (c0[1] + o[1]).clamp(0, last[1]),
+        ];
+        let wb = (if o[0] == 1 { f[0] } else { 1.0 - f[0] })
+            * (if o[1] == 1 { f[1] } else { 1.0 - f[1] });
+        let i = coarse.index(c);
+        let dk = coarse.depth[i];
+        let w = if dk == 0.0 {
+            0.0
+        } else {
+            wb * bilateral_weight(fc, d, n, dk, decode_normal(coarse.normal[i]))
+        };
+        acc += w * value(c);
+        wsum += w;
+    }
+    if wsum > 1e-30 {
+        return (acc / wsum).to_array();
+    }
+    value([(p[0] >> 1).clamp(0, last[0]), (p[1] >> 1).clamp(0, last[1])]).to_array()
+}
+
+/// Carries (max, sum, count) up with this level's AO and sample count; returns
+/// (max, average, count).
+pub fn combine(coarser: [f32; 3], ao: f32, count: f32) -> [f32; 3] {
+    let m = coarser[0].max(ao);
+    let s = coarser[1] + ao * count;
+    let c = coarser[2] + count;
+    [m, if c > 0.0 { s / c } else { 0.0 }, c]
+}

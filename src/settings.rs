@@ -1,0 +1,292 @@
+//! Everything the caller can tune, validated in one place, with the published parameters as
+//! defaults and three presets.
+
+use crate::error::{Error, Result};
+
+/// How many resolution levels to use (level 0 is full resolution).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Levels {
+    /// Exactly this many (1 = single-resolution), clamped to what the extent allows.
+    Fixed(u32),
+    /// Just enough that the coarsest level's capped kernel (`r_max` texels of that level)
+    /// covers the radius of influence projected at `reference_depth` eye units: the closest
+    /// distance at which large-scale AO should still be captured whole.
+    Auto {
+        /// Eye depth at which the projected radius is measured.
+        reference_depth: f32,
+        /// The camera's vertical field of view in radians.
+        fov_y: f32,
+    },
+}
+
+/// The depth buffer's convention.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DepthConvention {
+    /// Near maps to 0, far to 1; sky is depth 1.
+    Standard,
+    /// Near maps to 1, far (or infinity) to 0; sky is depth 0.
+    Reverse,
+}
+
+/// The space the engine's normals are in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormalSpace {
+    /// Eye (view) space, as the module uses them.
+    View,
+    /// World space; rotated into eye space with the frame's view matrix.
+    World,
+}
+
+/// What the output image holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputValue {
+    /// Ambient occlusion: 0 = open, 1 = fully occluded.
+    Occlusion,
+    /// Accessibility, 1 - AO, the factor an engine multiplies ambient light by.
+    Accessibility,
+}
+
+/// The module's settings. [`Settings::default`] gives the published parameters (Hoang & Low:
+/// 5 levels, `r_max` 5, `t_z` 16 with depth differences scaled by 0.2, `t_n` 8 with the 0.1
+/// offset, `d_threshold` 1, temporal weight 0.6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Resolution levels.
+    pub levels: Levels,
+    /// `d_max`: the world-space radius of influence, in scene units (> 0).
+    pub radius: f32,
+    /// `r_max`: cap of the projected radius in texels of each level, in [1, 8].
+    pub r_max: f32,
+    /// `d_threshold` of the downsample: children whose depths span more than this (eye units)
+    /// are not averaged.
+    pub depth_threshold: f32,
+    /// `t_z`: exponent of the bilateral depth weight, in [0, 64].
+    pub depth_exponent: f32,
+    /// Depth differences are multiplied by this before the depth weight (prototype: 0.2).
+    pub depth_difference_scale: f32,
+    /// `t_n`: exponent of the bilateral normal weight, in [0, 64].
+    pub normal_exponent: f32,
+    /// Offset of the normal weight `((n.n_i + 1 + o) / (2 + o))^t_n` that keeps it above 0.
+    pub normal_offset: f32,
+    /// 3x3 bilateral blur of each coarse level's AO.
+    pub blur: bool,
+    /// Temporal filter: weight of the reprojected history in [0, 1); `None` is off.
+    pub temporal_weight: Option<f32>,
+    /// Reprojected depths must agree within this relative difference (prototype: 0.01).
+    pub temporal_depth_tolerance: f32,
+    /// Depth buffer convention.
+    pub depth: DepthConvention,
+    /// Space of the normal image.
+    pub normals: NormalSpace,
+    /// What the output stores.
+    pub output: OutputValue,
+    /// Record timestamp queries around every pass ([`crate::Mssao::timings`]).
+    pub timestamps: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            levels: Levels::Fixed(5),
+            radius: 1.0,
+            r_max: 5.0,
+            depth_threshold: 1.0,
+            depth_exponent: 16.0,
+            depth_difference_scale: 0.2,
+            normal_exponent: 8.0,
+            normal_offset: 0.1,
+            blur: true,
+            temporal_weight: Some(0.6),
+            temporal_depth_tolerance: 0.01,
+            depth: DepthConvention::Standard,
+            normals: NormalSpace::View,
+            output: OutputValue::Accessibility,
+            timestamps: false,
+        }
+    }
+}
+
+/// Quality presets: each is [`Settings::default`] with fewer or more levels and samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Preset {
+    /// 4 levels, `r_max` 3: the cheapest; loses some large-scale AO.
+    Low,
+    /// The published parameters (5 levels, `r_max` 5).
+    Medium,
+    /// 6 levels, `r_max` 6: more large-scale AO, about 1.3x Medium's cost.
+    High,
+}
+
+impl Settings {
+    /// The settings of a preset for a scene whose radius of influence is `radius` units.
+    pub fn preset(preset: Preset, radius: f32) -> Self {
+        let (levels, r_max) = match preset {
+            Preset::Low => (4, 3.0),
+            Preset::Medium => (5, 5.0),
+            Preset::High => (6, 6.0),
+        };
+        Self {
+            levels: Levels::Fixed(levels),
+            r_max,
+            radius,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every field against its documented range.
+    pub fn validate(&self) -> Result<()> {
+        fn check(name: &'static str, value: f32, ok: bool, expected: &'static str) -> Result<()> {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::InvalidSetting {
+                    name,
+                    value: value.to_string(),
+                    expected,
+                })
+            }
+        }
+        match self.levels {
+            Levels::Fixed(n) if !(1..=16).contains(&n) => {
+                return Err(Error::InvalidSetting {
+                    name: "levels",
+                    value: n.to_string(),
+                    expected: "1 to 16",
+                })
+            }
+            Levels::Auto {
+                reference_depth,
+                fov_y,
+            } => {
+                check(
+                    "levels.reference_depth",
+                    reference_depth,
+                    reference_depth > 0.0,
+                    "a finite eye depth > 0",
+                )?;
+                check(
+                    "levels.fov_y",
+                    fov_y,
+                    fov_y > 0.0 && fov_y < std::f32::consts::PI,
+                    "0 < fov_y < pi radians",
+                )?;
+            }
+            Levels::Fixed(_) => {}
+        }
+        check(
+            "radius",
+            self.radius,
+            self.radius > 0.0,
+            "a finite radius > 0 scene units",
+        )?;
+        check(
+            "r_max",
+            self.r_max,
+            (1.0..=8.0).contains(&self.r_max),
+            "1 to 8 texels",
+        )?;
+        check(
+            "depth_threshold",
+            self.depth_threshold,
+            self.depth_threshold >= 0.0,
+            ">= 0",
+        )?;
+        check(
+            "depth_exponent",
+            self.depth_exponent,
+            (0.0..=64.0).contains(&self.depth_exponent),
+            "0 to 64",
+        )?;
+        check(
+            "depth_difference_scale",
+            self.depth_difference_scale,
+            self.depth_difference_scale >= 0.0,
+            ">= 0",
+        )?;
+        check(
+            "normal_exponent",
+            self.normal_exponent,
+            (0.0..=64.0).contains(&self.normal_exponent),
+            "0 to 64",
+        )?;
+        check(
+            "normal_offset",
+            self.normal_offset,
+            self.normal_offset > 0.0,
+            "> 0",
+        )?;
+        if let Some(w) = self.temporal_weight {
+            check(
+                "temporal_weight",
+                w,
+                (0.0..1.0).contains(&w),
+                "0 <= weight < 1",
+            )?;
+        }
+        check(
+            "temporal_depth_tolerance",
+            self.temporal_depth_tolerance,
+            self.temporal_depth_tolerance > 0.0,
+            "> 0",
+        )?;
+        Ok(())
+    }
+
+    /// The sampling apron of every level: the farthest texel a sample can land from its pixel.
+    pub(crate) fn apron(&self) -> u32 {
+        self.r_max.ceil() as u32
+    }
+}
+
+/// The level count used for an extent, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LevelChoice {
+    /// Levels used (1 = full resolution only).
+    pub count: u32,
+    /// How the count was arrived at, for logs.
+    pub reason: String,
+}
+
+/// Levels an extent allows: halving (rounding up) until 1x1.
+pub fn max_levels(width: u32, height: u32) -> u32 {
+    32 - (width.max(height).max(1) - 1).leading_zeros() + 1
+}
+
+impl Settings {
+    /// Chooses the level count for a full-resolution extent.
+    pub fn choose_levels(&self, width: u32, height: u32) -> LevelChoice {
+        let limit = max_levels(width, height);
+        let (wanted, why) = match self.levels {
+            Levels::Fixed(n) => (n, format!("{n} levels as set")),
+            Levels::Auto {
+                reference_depth,
+                fov_y,
+            } => {
+                let proj_y = 1.0 / (0.5 * fov_y).tan();
+                let pixels = 0.5 * height as f32 * proj_y * self.radius / reference_depth;
+                let n = if pixels <= self.r_max {
+                    1
+                } else {
+                    1 + (pixels / self.r_max).log2().ceil() as u32
+                };
+                (n, format!(
+                    "{n} levels: d_max {} projects to {pixels:.1} px at depth {reference_depth}, r_max {}",
+                    self.radius, self.r_max
+                ))
+            }
+        };
+        if wanted > limit {
+            LevelChoice {
+                count: limit,
+                reason: format!(
+                    "{why}; clamped to {limit}, the most a {width}x{height} image allows"
+                ),
+            }
+        } else {
+            LevelChoice {
+                count: wanted.max(1),
+                reason: why,
+            }
+        }
+    }
+}

@@ -1,0 +1,249 @@
+//! Synthetic G-buffers: analytic primitives ray-cast exactly through the module's own pixel
+//! centres, so the CPU and the GPU see the same eye-space geometry.
+#![allow(dead_code)]
+
+use glam::{Mat4, Vec3};
+use mssao::frame::{FrameConstants, FrameInputs};
+use mssao::reference::{f16_to_f32, f32_to_f16, GBuffer};
+use mssao::Camera;
+
+#[derive(Clone, Copy, Debug)]
+pub enum Prim {
+    /// Infinite plane through `point` with unit `normal`.
+    Plane {
+        point: Vec3,
+        normal: Vec3,
+    },
+    Sphere {
+        center: Vec3,
+        radius: f32,
+    },
+    /// Axis-aligned box.
+    Cuboid {
+        min: Vec3,
+        max: Vec3,
+    },
+}
+
+fn hit(prim: &Prim, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
+    match *prim {
+        Prim::Plane { point, normal } => {
+            let den = normal.dot(d);
+            if den.abs() < 1e-9 {
+                return None;
+            }
+            let t = (point - o).dot(normal) / den;
+            (t > 0.0).then_some((t, normal))
+        }
+        Prim::Sphere { center, radius } => {
+            let oc = o - center;
+            let a = d.dot(d);
+            let b = oc.dot(d);
+            let c = oc.dot(oc) - radius * radius;
+            let disc = b * b - a * c;
+            if disc < 0.0 {
+                return None;
+            }
+            let t = (-b - disc.sqrt()) / a;
+            (t > 0.0).then(|| (t, (o + d * t - center) / radius))
+        }
+        Prim::Cuboid { min, max } => {
+            let inv = d.recip();
+            let t0 = (min - o) * inv;
+            let t1 = (max - o) * inv;
+            let tmin = t0.min(t1);
+            let tmax = t0.max(t1);
+            let enter = tmin.max_element();
+            let exit = tmax.min_element();
+            if enter > exit || enter <= 0.0 {
+                return None;
+            }
+            let normal = if enter == tmin.x {
+                Vec3::new(-d.x.signum(), 0.0, 0.0)
+            } else if enter == tmin.y {
+                Vec3::new(0.0, -d.y.signum(), 0.0)
+            } else {
+                Vec3::new(0.0, 0.0, -d.z.signum())
+            };
+            Some((enter, normal))
+        }
+    }
+}
+
+/// A camera at `eye` looking at `target`, 60 degree vertical field of view, standard Z.
+pub fn camera(eye: Vec3, target: Vec3, aspect: f32, near: f32, far: f32) -> Camera {
+    Camera {
+        view: Mat4::look_at_rh(eye, target, Vec3::Y),
+        projection: Mat4::perspective_rh(60f32.to_radians(), aspect, near, far),
+    }
+}
+
+/// Frame constants for ray generation only (the eye_position mapping depends on the
+/// projection and the extent alone).
+fn ray_constants(camera: &Camera, w: u32, h: u32) -> FrameConstants {
+    let p = mssao::frame::Projection::from_matrix(&camera.projection).unwrap();
+    FrameConstants {
+        proj: p.scale_offset,
+        depth_params: [p.depth[0], p.depth[1], 1.0, 0.0],
+        extent: [w as f32, h as f32, 1.0 / w as f32, 1.0 / h as f32],
+        ..Default::default()
+    }
+}
+
+/// Ray-casts `scene` into a G-buffer: depth-buffer values as the projection writes them
+/// (sky: `sky_depth`) and eye-space normals rounded to f16 (the format the tests upload).
+pub fn raycast(scene: &[Prim], camera: &Camera, w: u32, h: u32, sky_depth: f32) -> GBuffer {
+    let fc = ray_constants(camera, w, h);
+    let inv_view = camera.view.inverse();
+    let eye = inv_view.transform_point3(Vec3::ZERO);
+    let view3 = glam::Mat3::from_mat4(camera.view);
+    let mut depth = Vec::with_capacity((w * h) as usize);
+    let mut normal = Vec::with_capacity((w * h) as usize);
+    for y in 0..h as i32 {
+        for x in 0..w as i32 {
+            let dir_eye = fc.eye_position([x, y], 1, 1.0); // z = -1
+            let dir = inv_view.transform_vector3(dir_eye);
+            let nearest = scene
+                .iter()
+                .filter_map(|p| hit(p, eye, dir))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            match nearest {
+                // t along a direction with eye z = -1 is the eye depth itself.
+                Some((t, n)) => {
+                    let c = camera.projection.to_cols_array_2d();
+                    depth.push(-c[2][2] + c[3][2] / t);
+                    let n_eye = (view3 * n).normalize();
+                    normal.push(n_eye.map(|v| f16_to_f32(f32_to_f16(v))));
+                }
+                None => {
+                    depth.push(sky_depth);
+                    normal.push(Vec3::ZERO);
+                }
+            }
+        }
+    }
+    GBuffer {
+        width: w,
+        height: h,
+        depth,
+        normal,
+    }
+}
+
+/// The normals as R16G16B16A16_SFLOAT texels.
+pub fn normal_texels(g: &GBuffer) -> Vec<u8> {
+    g.normal
+        .iter()
+        .flat_map(|n| [n.x, n.y, n.z, 1.0])
+        .flat_map(|v| f32_to_f16(v).to_le_bytes())
+        .collect()
+}
+
+/// Fills in the inputs' frame index etc. for tests that only need the constants.
+pub fn constants_for(
+    settings: &mssao::Settings,
+    g: &GBuffer,
+    levels: u32,
+    inputs: &FrameInputs,
+    history_valid: bool,
+    history_read: u32,
+) -> FrameConstants {
+    let extent = ash::vk::Extent2D {
+        width: g.width,
+        height: g.height,
+    };
+    FrameConstants::new(
+        settings,
+        extent,
+        levels,
+        inputs,
+        history_valid,
+        history_read,
+    )
+    .unwrap()
+}
+
+/// A simple deterministic generator for random scenes.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next_f32(&mut self) -> f32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
+    }
+}
+
+/// The named synthetic scenes of the pass tests, each with a camera that sees it.
+pub fn named_scenes() -> Vec<(&'static str, Vec<Prim>, Vec3, Vec3)> {
+    let floor = Prim::Plane {
+        point: Vec3::ZERO,
+        normal: Vec3::Y,
+    };
+    let mut height_field = vec![floor];
+    let mut rng = Rng(42);
+    for i in 0..8 {
+        for j in 0..8 {
+            let h = rng.next_f32() * 1.5;
+            let (x, z) = (i as f32 - 4.0, j as f32 - 4.0);
+            height_field.push(Prim::Cuboid {
+                min: Vec3::new(x, 0.0, z),
+                max: Vec3::new(x + 1.0, h, z + 1.0),
+            });
+        }
+    }
+    vec![
+        (
+            "tilted plane",
+            vec![Prim::Plane {
+                point: Vec3::ZERO,
+                normal: Vec3::new(0.3, 1.0, 0.2).normalize(),
+            }],
+            Vec3::new(0.0, 3.0, 6.0),
+            Vec3::ZERO,
+        ),
+        (
+            "inner corner",
+            vec![
+                floor,
+                Prim::Plane {
+                    point: Vec3::ZERO,
+                    normal: Vec3::Z,
+                },
+            ],
+            Vec3::new(1.0, 2.5, 5.0),
+            Vec3::new(0.0, 0.5, 0.0),
+        ),
+        (
+            "step edge",
+            vec![
+                floor,
+                Prim::Cuboid {
+                    min: Vec3::new(-10.0, 0.0, -10.0),
+                    max: Vec3::new(0.0, 0.7, 10.0),
+                },
+            ],
+            Vec3::new(2.0, 3.0, 5.0),
+            Vec3::ZERO,
+        ),
+        (
+            "sphere on plane",
+            vec![
+                floor,
+                Prim::Sphere {
+                    center: Vec3::new(0.0, 1.0, 0.0),
+                    radius: 1.0,
+                },
+            ],
+            Vec3::new(0.0, 2.0, 5.0),
+            Vec3::new(0.0, 0.5, 0.0),
+        ),
+        (
+            "height field with sky",
+            height_field,
+            Vec3::new(5.0, 4.0, 6.0),
+            Vec3::new(0.0, 0.0, -2.0),
+        ),
+    ]
+}

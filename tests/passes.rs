@@ -1,0 +1,111 @@
+//! Each GPU pass against its CPU reference on synthetic G-buffers, under the validation gate.
+
+mod common;
+
+use common::engine::TestEngine;
+use common::scene::{self, named_scenes};
+use mssao::reference::{self, decode_normal};
+use mssao::{OutputValue, Settings};
+
+const W: u32 = 77; // odd sizes: every level rounds up
+const H: u32 = 53;
+
+fn settings() -> Settings {
+    Settings {
+        temporal_weight: None,
+        output: OutputValue::Occlusion,
+        ..Settings::default()
+    }
+}
+
+/// Largest |a - b| and where.
+fn max_diff(a: impl IntoIterator<Item = f32>, b: impl IntoIterator<Item = f32>) -> (f32, usize) {
+    a.into_iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .enumerate()
+        .fold((0.0, 0), |m, (i, d)| if d > m.0 { (d, i) } else { m })
+}
+
+#[test]
+fn every_pass_matches_the_cpu_reference() {
+    let scenes = named_scenes();
+    let first = scene::raycast(
+        &scenes[0].1,
+        &scene::camera(scenes[0].2, scenes[0].3, W as f32 / H as f32, 0.1, 100.0),
+        W,
+        H,
+        1.0,
+    );
+    let mut engine = TestEngine::new(first);
+    for (name, prims, eye, target) in scenes {
+        let camera = scene::camera(eye, target, W as f32 / H as f32, 0.1, 100.0);
+        engine.gbuffer = scene::raycast(&prims, &camera, W, H, 1.0);
+        engine.upload();
+        let mut module = engine.module(settings());
+        let levels = module.levels().count;
+        engine.frame(&mut module, 0, camera, None);
+
+        let inputs = engine.inputs(0, camera, None);
+        let fc = scene::constants_for(&settings(), &engine.gbuffer, levels, &inputs, false, 0);
+        let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
+
+        for level in 1..levels as usize {
+            let gpu = engine.read_chain(&module, level);
+            let want = &cpu.chain[level - 1];
+            assert_eq!(
+                (gpu.width, gpu.height),
+                (want.width, want.height),
+                "{name}: level {level} extent"
+            );
+            let mut depth_mismatch = 0;
+            for i in 0..gpu.depth.len() {
+                let (a, b) = (gpu.depth[i], want.depth[i]);
+                if (a - b).abs() > 1e-5 * b.max(1.0) {
+                    depth_mismatch += 1;
+                } else if b != 0.0 {
+                    let dot = decode_normal(gpu.normal[i]).dot(decode_normal(want.normal[i]));
+                    assert!(
+                        dot > 0.9999,
+                        "{name}: level {level} texel {i}: normals differ (dot {dot})"
+                    );
+                }
+            }
+            assert_eq!(
+                depth_mismatch, 0,
+                "{name}: level {level}: {depth_mismatch} depths differ"
+            );
+
+            let gpu_ao = engine.read_level_ao(&module, level);
+            let want_ao = &cpu.level_ao[level - 1];
+            for c in 0..2 {
+                let (d, i) = max_diff(gpu_ao.iter().map(|v| v[c]), want_ao.iter().map(|v| v[c]));
+                assert!(d <= 1e-3, "{name}: level {level} channel {c}: max diff {d} at texel {i}: gpu {:?} cpu {:?}", gpu_ao[i], want_ao[i]);
+            }
+            let (d, i) = max_diff(gpu_ao.iter().map(|v| v[2]), want_ao.iter().map(|v| v[2]));
+            assert!(
+                d <= 1e-3 * want_ao[i][2].max(1.0),
+                "{name}: level {level} count: diff {d} at {i}"
+            );
+        }
+        let out = engine.read_output(&module);
+        let (d, i) = max_diff(out.iter().copied(), cpu.output.iter().copied());
+        assert!(
+            d <= 1e-3,
+            "{name}: output max diff {d} at ({}, {}): gpu {} cpu {}",
+            i as u32 % W,
+            i as u32 / W,
+            out[i],
+            cpu.output[i]
+        );
+        let mean = out.iter().sum::<f32>() / out.len() as f32;
+        eprintln!("{name}: {levels} levels, mean AO {mean:.4}, max |gpu - cpu| {d:.2e}");
+        module.destroy();
+    }
+    let TestEngine {
+        h, depth, normal, ..
+    } = engine;
+    depth.destroy(&h.device);
+    normal.destroy(&h.device);
+    common::assert_clean(h);
+}
