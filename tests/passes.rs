@@ -2,8 +2,8 @@
 
 mod common;
 
-use common::engine::TestEngine;
-use common::scene::{self, named_scenes};
+use mssao::frame::FrameConstants;
+use mssao::harness::synthetic::{self as scene, named_scenes};
 use mssao::reference::{self, decode_normal};
 use mssao::{OutputValue, Settings};
 
@@ -37,21 +37,22 @@ fn every_pass_matches_the_cpu_reference() {
         H,
         1.0,
     );
-    let mut engine = TestEngine::new(first);
+    let mut engine = common::engine(first);
     for (name, prims, eye, target) in scenes {
         let camera = scene::camera(eye, target, W as f32 / H as f32, 0.1, 100.0);
         engine.gbuffer = scene::raycast(&prims, &camera, W, H, 1.0);
-        engine.upload();
-        let mut module = engine.module(settings());
+        engine.upload().unwrap();
+        let mut module = engine.module(settings()).unwrap();
         let levels = module.levels().count;
-        engine.frame(&mut module, 0, camera, None);
+        engine.frame(&mut module, 0, camera, None).unwrap();
 
         let inputs = engine.inputs(0, camera, None);
-        let fc = scene::constants_for(&settings(), &engine.gbuffer, levels, &inputs, false, 0);
+        let fc =
+            FrameConstants::new(&settings(), module.extent(), levels, &inputs, false, 0).unwrap();
         let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
 
         for level in 1..levels as usize {
-            let gpu = engine.read_chain(&module, level);
+            let gpu = engine.read_chain(&module, level).unwrap();
             let want = &cpu.chain[level - 1];
             assert_eq!(
                 (gpu.width, gpu.height),
@@ -76,7 +77,7 @@ fn every_pass_matches_the_cpu_reference() {
                 "{name}: level {level}: {depth_mismatch} depths differ"
             );
 
-            let gpu_ao = engine.read_level_ao(&module, level);
+            let gpu_ao = engine.read_level_ao(&module, level).unwrap();
             let want_ao = &cpu.level_ao[level - 1];
             for c in 0..2 {
                 let (d, i) = max_diff(gpu_ao.iter().map(|v| v[c]), want_ao.iter().map(|v| v[c]));
@@ -88,7 +89,7 @@ fn every_pass_matches_the_cpu_reference() {
                 "{name}: level {level} count: diff {d} at {i}"
             );
         }
-        let out = engine.read_output(&module);
+        let out = engine.read_output(&module).unwrap();
         let (d, i) = max_diff(out.iter().copied(), cpu.output.iter().copied());
         assert!(
             d <= 1e-3,
@@ -102,10 +103,5 @@ fn every_pass_matches_the_cpu_reference() {
         eprintln!("{name}: {levels} levels, mean AO {mean:.4}, max |gpu - cpu| {d:.2e}");
         module.destroy();
     }
-    let TestEngine {
-        h, depth, normal, ..
-    } = engine;
-    depth.destroy(&h.device);
-    normal.destroy(&h.device);
-    common::assert_clean(h);
+    common::assert_no_messages(engine.finish());
 }

@@ -1,10 +1,8 @@
 //! Shared by the integration tests: the validation gate.
 #![allow(dead_code)]
 
-pub mod engine;
-pub mod scene;
-
-use mssao::harness::{Harness, HarnessOptions, ValidationMessage};
+use mssao::harness::{Harness, HarnessOptions, TestEngine, ValidationMessage};
+use mssao::reference::GBuffer;
 
 /// A harness with validation and synchronization validation on. Fails the test (never skips)
 /// when no driver or no validation layer is present.
@@ -13,9 +11,13 @@ pub fn harness() -> Harness {
         .unwrap_or_else(|e| panic!("cannot make the Vulkan harness: {e}"))
 }
 
-/// Destroys the harness and fails the test on any warning or error the layer reported.
-pub fn assert_clean(harness: Harness) {
-    let messages: Vec<ValidationMessage> = harness.finish();
+/// A test engine over `gbuffer` on a validated harness.
+pub fn engine(gbuffer: GBuffer) -> TestEngine {
+    TestEngine::new(harness(), gbuffer).expect("test engine")
+}
+
+/// Fails the test on any warning or error the layer reported.
+pub fn assert_no_messages(messages: Vec<ValidationMessage>) {
     if !messages.is_empty() {
         let list: Vec<String> = messages.iter().map(|m| m.to_string()).collect();
         panic!(
@@ -24,4 +26,15 @@ pub fn assert_clean(harness: Harness) {
             list.join("\n")
         );
     }
+}
+
+/// Destroys the harness and applies the gate.
+pub fn assert_clean(harness: Harness) {
+    assert_no_messages(harness.finish());
+}
+
+/// Destroys module and engine and applies the gate.
+pub fn finish(engine: TestEngine, module: mssao::Mssao) {
+    module.destroy();
+    assert_no_messages(engine.finish());
 }

@@ -8,6 +8,12 @@
 //! The validation gate: [`Harness::finish`] destroys the device while the messenger still
 //! listens (so leaked objects are reported) and returns every message recorded.
 
+pub mod floor;
+pub mod gbuffer;
+pub mod synthetic;
+
+pub use gbuffer::TestEngine;
+
 use crate::gpu::{self, GpuImage, ImageAccess};
 use ash::vk;
 use std::ffi::{c_void, CStr};

@@ -1,12 +1,12 @@
 //! Synthetic G-buffers: analytic primitives ray-cast exactly through the module's own pixel
-//! centres, so the CPU and the GPU see the same eye-space geometry.
-#![allow(dead_code)]
+//! centres, so the CPU reference and the GPU see the same eye-space geometry.
 
+use crate::frame::{FrameConstants, Projection};
+use crate::reference::{f16_to_f32, f32_to_f16, GBuffer};
+use crate::Camera;
 use glam::{Mat4, Vec3};
-use mssao::frame::{FrameConstants, FrameInputs};
-use mssao::reference::{f16_to_f32, f32_to_f16, GBuffer};
-use mssao::Camera;
 
+/// An analytic primitive.
 #[derive(Clone, Copy, Debug)]
 pub enum Prim {
     /// Infinite plane through `point` with unit `normal`.
@@ -81,7 +81,7 @@ pub fn camera(eye: Vec3, target: Vec3, aspect: f32, near: f32, far: f32) -> Came
 /// Frame constants for ray generation only (the eye_position mapping depends on the
 /// projection and the extent alone).
 fn ray_constants(camera: &Camera, w: u32, h: u32) -> FrameConstants {
-    let p = mssao::frame::Projection::from_matrix(&camera.projection).unwrap();
+    let p = Projection::from_matrix(&camera.projection).expect("a perspective camera");
     FrameConstants {
         proj: p.scale_offset,
         depth_params: [p.depth[0], p.depth[1], 1.0, 0.0],
@@ -139,33 +139,10 @@ pub fn normal_texels(g: &GBuffer) -> Vec<u8> {
         .collect()
 }
 
-/// Fills in the inputs' frame index etc. for tests that only need the constants.
-pub fn constants_for(
-    settings: &mssao::Settings,
-    g: &GBuffer,
-    levels: u32,
-    inputs: &FrameInputs,
-    history_valid: bool,
-    history_read: u32,
-) -> FrameConstants {
-    let extent = ash::vk::Extent2D {
-        width: g.width,
-        height: g.height,
-    };
-    FrameConstants::new(
-        settings,
-        extent,
-        levels,
-        inputs,
-        history_valid,
-        history_read,
-    )
-    .unwrap()
-}
-
 /// A simple deterministic generator for random scenes.
 pub struct Rng(pub u64);
 impl Rng {
+    /// Uniform in [0, 1).
     pub fn next_f32(&mut self) -> f32 {
         self.0 = self
             .0
@@ -175,8 +152,12 @@ impl Rng {
     }
 }
 
-/// The named synthetic scenes of the pass tests, each with a camera that sees it.
-pub fn named_scenes() -> Vec<(&'static str, Vec<Prim>, Vec3, Vec3)> {
+/// A named scene and a camera (eye, target) that sees it.
+pub type NamedScene = (&'static str, Vec<Prim>, Vec3, Vec3);
+
+/// The synthetic scenes of the pass tests: a tilted plane, an inner corner, a step edge, a sphere
+/// on a plane and a height field of boxes with sky around it.
+pub fn named_scenes() -> Vec<NamedScene> {
     let floor = Prim::Plane {
         point: Vec3::ZERO,
         normal: Vec3::Y,
@@ -246,4 +227,33 @@ pub fn named_scenes() -> Vec<(&'static str, Vec<Prim>, Vec3, Vec3)> {
             Vec3::new(0.0, 0.0, -2.0),
         ),
     ]
+}
+
+/// A closed courtyard for benchmarks: floor, four walls, two rows of pillars, crates and
+/// spheres, seen from inside so that every pixel is a surface (no sky to skip). Radius of
+/// influence around 1 unit suits it.
+pub fn courtyard() -> NamedScene {
+    let mut prims = vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y }];
+    let wall = |min: Vec3, max: Vec3| Prim::Cuboid { min, max };
+    prims.push(wall(Vec3::new(-12.0, 0.0, -12.5), Vec3::new(12.0, 30.0, -12.0)));
+    prims.push(wall(Vec3::new(-12.0, 0.0, 12.0), Vec3::new(12.0, 30.0, 12.5)));
+    prims.push(wall(Vec3::new(-12.5, 0.0, -12.0), Vec3::new(-12.0, 30.0, 12.0)));
+    prims.push(wall(Vec3::new(12.0, 0.0, -12.0), Vec3::new(12.5, 30.0, 12.0)));
+    for i in 0..6 {
+        let z = -10.0 + i as f32 * 4.0;
+        for x in [-8.0, 8.0] {
+            prims.push(wall(Vec3::new(x - 0.5, 0.0, z - 0.5), Vec3::new(x + 0.5, 8.0, z + 0.5)));
+        }
+    }
+    let mut rng = Rng(7);
+    for _ in 0..24 {
+        let (x, z) = (rng.next_f32() * 14.0 - 7.0, rng.next_f32() * 20.0 - 10.0);
+        let s = 0.3 + rng.next_f32() * 0.9;
+        if rng.next_f32() < 0.5 {
+            prims.push(wall(Vec3::new(x, 0.0, z), Vec3::new(x + s, s, z + s)));
+        } else {
+            prims.push(Prim::Sphere { center: Vec3::new(x, s, z), radius: s });
+        }
+    }
+    ("courtyard", prims, Vec3::new(-3.0, 3.0, 10.0), Vec3::new(2.0, 1.0, -6.0))
 }

@@ -1,0 +1,113 @@
+//! The floor pass of the benchmark (`glsl/bench_floor.comp`): reads the two inputs once and
+//! writes one r16f output, timed with its own timestamps. The module's cost is reported as a
+//! multiple of it.
+
+use super::TestEngine;
+use crate::error::{Result, VkContext};
+use crate::gpu::{self, ComputePipeline, GpuImage, ImageAccess, ImageDescriptor};
+use ash::vk;
+
+/// Pipeline, output image, descriptors and two timestamps.
+pub struct FloorPass {
+    pipeline: ComputePipeline,
+    sampler: vk::Sampler,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    output: GpuImage,
+    queries: vk::QueryPool,
+}
+
+impl FloorPass {
+    /// Creates the pass for `engine`'s inputs.
+    pub fn new(engine: &TestEngine) -> Result<Self> {
+        let device = &engine.h.device;
+        let sampler_info = vk::SamplerCreateInfo::default();
+        let sampler = unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
+        let sampled = (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1);
+        let pipeline = ComputePipeline::new(
+            device,
+            crate::shaders::BENCH_FLOOR_COMP,
+            &[sampled, sampled, (vk::DescriptorType::STORAGE_IMAGE, 1)],
+            8,
+            Some(sampler),
+        )?;
+        let output = engine.h.create_image(vk::Format::R16_SFLOAT, engine.depth.extent, vk::ImageUsageFlags::STORAGE)?;
+        let pool = gpu::create_descriptor_pool(
+            device,
+            1,
+            &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2), (vk::DescriptorType::STORAGE_IMAGE, 1)],
+        )?;
+        let set = gpu::allocate_set(device, pool, pipeline.set_layout)?;
+        let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+        let sampled_at = |binding, view| ImageDescriptor {
+            binding,
+            array_element: 0,
+            ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            view,
+            layout: read,
+        };
+        gpu::write_image_descriptors(
+            device,
+            set,
+            &[
+                sampled_at(0, engine.depth.view),
+                sampled_at(1, engine.normal.view),
+                ImageDescriptor {
+                    binding: 2,
+                    array_element: 0,
+                    ty: vk::DescriptorType::STORAGE_IMAGE,
+                    view: output.view,
+                    layout: vk::ImageLayout::GENERAL,
+                },
+            ],
+        );
+        let query_info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2);
+        let queries = unsafe { device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
+        Ok(Self { pipeline, sampler, pool, set, output, queries })
+    }
+
+    /// Runs the pass once (inputs in COMPUTE_SAMPLED) and returns its GPU time in ms.
+    pub fn run(&self, engine: &TestEngine) -> Result<f64> {
+        let device = &engine.h.device;
+        let extent = engine.depth.extent;
+        engine.h.one_shot(|cmd| unsafe {
+            device.cmd_reset_query_pool(cmd, self.queries, 0, 2);
+            gpu::cmd_barriers(
+                device,
+                cmd,
+                &[gpu::image_barrier(
+                    self.output.image,
+                    vk::ImageAspectFlags::COLOR,
+                    ImageAccess { stage: vk::PipelineStageFlags2::COMPUTE_SHADER, ..ImageAccess::UNDEFINED },
+                    ImageAccess::COMPUTE_STORAGE,
+                )],
+            );
+            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 0);
+            let push = [extent.width, extent.height];
+            self.pipeline.dispatch(device, cmd, self.set, gpu::as_bytes(&push), extent, 8);
+            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 1);
+        })?;
+        let mut stamps = [0u64; 2];
+        unsafe {
+            device.get_query_pool_results(
+                self.queries,
+                0,
+                &mut stamps,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .vk("vkGetQueryPoolResults")?;
+        Ok((stamps[1] - stamps[0]) as f64 * f64::from(engine.h.properties.limits.timestamp_period) * 1e-6)
+    }
+
+    /// Destroys everything it made.
+    pub fn destroy(&self, device: &ash::Device) {
+        unsafe {
+            device.destroy_query_pool(self.queries, None);
+            device.destroy_descriptor_pool(self.pool, None);
+            device.destroy_sampler(self.sampler, None);
+        }
+        self.output.destroy(device);
+        self.pipeline.destroy(device);
+    }
+}
