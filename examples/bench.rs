@@ -41,7 +41,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "high" => Preset::High,
         other => return Err(format!("unknown preset {other}").into()),
     };
-    let mut settings = Settings { timestamps: true, ..Settings::preset(preset, 1.0) };
+    let mut settings = Settings {
+        timestamps: true,
+        ..Settings::preset(preset, 1.0)
+    };
     if args.no_temporal {
         settings.temporal_weight = None;
     }
@@ -63,7 +66,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut floor_ms = Vec::new();
         for frame in 0..args.frames + 3 {
             engine.frame(&mut module, 0, camera, (frame > 0).then_some(camera))?;
-            let timings = module.timings(0)?.ok_or("timestamps not available after the frame")?;
+            let timings = module
+                .timings(0)?
+                .ok_or("timestamps not available after the frame")?;
             let f = floor.run(&engine)?;
             if frame >= 3 {
                 total_ms.push(timings.iter().map(|t| t.ms).sum());
@@ -75,7 +80,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let floor_median = median(floor_ms);
         let total = median(total_ms);
-        let passes: BTreeMap<String, f64> = pass_ms.into_iter().map(|(k, v)| (k, median(v))).collect();
+        let passes: BTreeMap<String, f64> =
+            pass_ms.into_iter().map(|(k, v)| (k, median(v))).collect();
         let bytes_per_pixel = module.memory_bytes() as f64 / (w as f64 * h as f64);
         println!(
             "{w}x{h}: total {total:.2} ms, floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px",

@@ -2,92 +2,90 @@
 // Coarse-level pass (levels L-1 .. 1): per-level AO on the dense grid, its 3x3 bilateral blur,
 // the bilateral upsample of the next coarser level and the combine, fused in one dispatch.
 // One 16x16 tile per workgroup: the chain texels it needs (tile + blur ring + sampling apron)
-// are loaded once into workgroup memory, so each texel is read from the image once, not once
-// per sample. Writes (max, average, count) of this level.
+// are read from the image once into workgroup memory, not once per sample. Writes
+// (max, average, count) of this level.
+#extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 
-layout(local_size_x = 16, local_size_y = 16) in;
+const int GROUP_SIZE = 16;
+layout(local_size_x = GROUP_SIZE, local_size_y = GROUP_SIZE) in;
 layout(set = 0, binding = 1, rg32ui) uniform readonly uimage2D chain;
 layout(set = 0, binding = 2, rg32ui) uniform readonly uimage2D coarser_chain;
 layout(set = 0, binding = 3, rgba16f) uniform readonly image2D coarser_ao;
 layout(set = 0, binding = 4, rgba16f) uniform writeonly image2D level_ao;
 
-const int MAX_SIDE = 16 + 2 + 2 * 8; // tile, blur ring, apron for r_max <= 8
+const int RING = GROUP_SIZE + 2;                // the tile and its blur ring
+const int MAX_SIDE = RING + 2 * 8;              // and the apron for r_max <= 8
 shared float tile_depth[MAX_SIDE * MAX_SIDE];
-shared uint tile_normal[MAX_SIDE * MAX_SIDE];
-shared float raw_ao[18 * 18];
-shared float raw_count[18 * 18];
+shared vec3 ring_normal[RING * RING];
+shared vec2 ring_ao[RING * RING];    // raw AO, sample count
 ivec2 tile_origin; // texel at tile_depth[0]
 int tile_side;
-
-float tile_depth_at(ivec2 q) {
-    ivec2 t = q - tile_origin;
-    return tile_depth[t.y * tile_side + t.x];
-}
 
 #include "level_ao.glsl"
 #include "upsample.glsl"
 
 void main() {
-    uint lid = gl_LocalInvocationIndex;
-    ivec2 group_origin = ivec2(gl_WorkGroupID.xy) * 16;
+    ivec2 l = ivec2(gl_LocalInvocationID.xy);
+    ivec2 group_origin = ivec2(gl_WorkGroupID.xy) * GROUP_SIZE;
     ivec2 extent = ivec2(pc.dst_extent);
     int apron = int(frame.flags.y);
-    tile_side = 18 + 2 * apron;
+    tile_side = RING + 2 * apron;
     tile_origin = group_origin - 1 - apron;
-    for (int i = int(lid); i < tile_side * tile_side; i += 256) {
-        ivec2 q = clamp(tile_origin + ivec2(i % tile_side, i / tile_side), ivec2(0), extent - 1);
-        uvec2 g = imageLoad(chain, q).xy;
-        tile_depth[i] = uintBitsToFloat(g.x);
-        tile_normal[i] = g.y;
+    ivec2 ring_origin = group_origin - 1;
+    for (int ty = l.y; ty < tile_side; ty += GROUP_SIZE) {
+        for (int tx = l.x; tx < tile_side; tx += GROUP_SIZE) {
+            ivec2 q = clamp(tile_origin + ivec2(tx, ty), ivec2(0), extent - 1);
+            uvec2 g = imageLoad(chain, q).xy;
+            tile_depth[ty * tile_side + tx] = uintBitsToFloat(g.x);
+            ivec2 r = ivec2(tx, ty) - apron;
+            if (all(greaterThanEqual(r, ivec2(0))) && all(lessThan(r, ivec2(RING)))) {
+                ring_normal[r.y * RING + r.x] = decode_normal(g.y);
+            }
+        }
     }
-    if (pc.coarser == 1u) load_coarser_tile(group_origin, lid);
+    if (pc.coarser == 1u) load_coarser_tile(group_origin);
     barrier();
 
     // Raw AO of the tile and its one-texel ring (the blur's footprint).
-    for (int i = int(lid); i < 18 * 18; i += 256) {
-        ivec2 q = group_origin - 1 + ivec2(i % 18, i / 18);
-        vec2 ao = vec2(0.0);
-        if (all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent))) {
-            ivec2 t = q - tile_origin;
-            int ti = t.y * tile_side + t.x;
-            ao = ao_grid(q, extent, pc.scale, tile_depth[ti], decode_normal(tile_normal[ti]));
+    for (int ry = l.y; ry < RING; ry += GROUP_SIZE) {
+        for (int rx = l.x; rx < RING; rx += GROUP_SIZE) {
+            ivec2 q = ring_origin + ivec2(rx, ry);
+            bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
+            ring_ao[ry * RING + rx] =
+                in_level ? ao_grid(q, extent, pc.scale, tile_depth_at(q), ring_normal[ry * RING + rx]) : vec2(0.0);
         }
-        raw_ao[i] = ao.x;
-        raw_count[i] = ao.y;
     }
     barrier();
 
-    ivec2 p = group_origin + ivec2(gl_LocalInvocationID.xy);
+    ivec2 p = group_origin + l;
     if (any(greaterThanEqual(p, extent))) return;
-    ivec2 tp = p - tile_origin;
-    float d = tile_depth[tp.y * tile_side + tp.x];
+    float d = tile_depth_at(p);
     if (d == 0.0) {
         imageStore(level_ao, p, vec4(0.0));
         return;
     }
-    vec3 n = decode_normal(tile_normal[tp.y * tile_side + tp.x]);
-    ivec2 rp = ivec2(gl_LocalInvocationID.xy) + 1;
-    float ao = raw_ao[rp.y * 18 + rp.x];
-    float count = raw_count[rp.y * 18 + rp.x];
+    ivec2 rp = l + 1;
+    vec3 n = ring_normal[rp.y * RING + rp.x];
+    vec2 raw = ring_ao[rp.y * RING + rp.x];
+    float ao = raw.x;
     if (frame.ao_params.w != 0.0) {
         // 3x3 bilateral blur, Gaussian 1-2-1 in each axis; the centre's weight is 4, never 0.
         float acc = 0.0, wsum = 0.0;
-        for (int oy = -1; oy <= 1; ++oy) {
-            for (int ox = -1; ox <= 1; ++ox) {
+        [[unroll]] for (int oy = -1; oy <= 1; ++oy) {
+            [[unroll]] for (int ox = -1; ox <= 1; ++ox) {
                 ivec2 q = p + ivec2(ox, oy);
-                if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, extent))) continue;
-                ivec2 tq = q - tile_origin;
-                float dq = tile_depth[tq.y * tile_side + tq.x];
-                if (dq == 0.0) continue;
-                vec3 nq = decode_normal(tile_normal[tq.y * tile_side + tq.x]);
-                float w = float((2 - abs(ox)) * (2 - abs(oy))) * bilateral_weight(d, n, dq, nq);
-                acc += w * raw_ao[(rp.y + oy) * 18 + rp.x + ox];
+                bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
+                float dq = tile_depth_at(q);
+                int ri = (rp.y + oy) * RING + rp.x + ox;
+                float g = float((2 - abs(ox)) * (2 - abs(oy)));
+                float w = (in_level && dq != 0.0) ? g * bilateral_weight(d, n, dq, ring_normal[ri]) : 0.0;
+                acc += w * ring_ao[ri].x;
                 wsum += w;
             }
         }
         ao = acc / wsum;
     }
     vec3 coarser = pc.coarser == 1u ? upsample_coarser(p, group_origin, d, n) : vec3(0.0);
-    imageStore(level_ao, p, vec4(combine(coarser, ao, count), 0.0));
+    imageStore(level_ao, p, vec4(combine(coarser, ao, raw.y), 0.0));
 }

@@ -33,11 +33,22 @@ float eye_depth(float raw) {
     return (d > 0.0 && d < 3.0e38) ? d : 0.0;
 }
 
+// The eye-space ray through texel centres of a level of scale `scale` is affine in the texel
+// coordinate: ray(p) = (kx * p.x + bx, ky * p.y + by, -1), returned as (kx, bx, ky, by).
+vec4 ray_coefficients(uint scale) {
+    vec2 k = 2.0 * float(scale) * frame.extent.zw / frame.proj.xy;
+    vec2 b = (float(scale) * frame.extent.zw - 1.0 + frame.proj.zw) / frame.proj.xy;
+    return vec4(k.x, b.x, k.y, b.y);
+}
+
+// Eye-space position of the centre of texel `p` at eye depth `d`, for a level's ray coefficients.
+vec3 eye_position_at(ivec2 p, vec4 ray, float d) {
+    return d * vec3(ray.x * float(p.x) + ray.y, ray.z * float(p.y) + ray.w, -1.0);
+}
+
 // Eye-space position of the centre of pixel `p` at a level of scale `scale`, at eye depth `d`.
 vec3 eye_position(ivec2 p, uint scale, float d) {
-    vec2 uv = (vec2(p) + 0.5) * float(scale) * frame.extent.zw;
-    vec2 ndc = uv * 2.0 - 1.0;
-    return vec3(d * (ndc.x + frame.proj.z) / frame.proj.x, d * (ndc.y + frame.proj.w) / frame.proj.y, -d);
+    return eye_position_at(p, ray_coefficients(scale), d);
 }
 
 // A normal that is zero (or not finite) is taken to face the camera.
@@ -68,17 +79,21 @@ vec3 decode_normal(uint bits) {
 // One texel of the downsampled G-buffer chain: eye depth bits (0 = sky) and the packed normal.
 uvec2 encode_gbuffer(float d, vec3 n) { return uvec2(floatBitsToUint(d), encode_normal(n)); }
 
-// The bilateral weight between a pixel (depth d, normal n) and a neighbour (dk, nk).
+// The bilateral weight between a pixel (depth d, normal n) and a neighbour (dk, nk):
+// (1 / (1 + s |dk - d|))^t_z * ((n.nk + 1 + o) / (2 + o))^t_n, as one exp2 of two log2s.
 float bilateral_weight(float d, vec3 n, float dk, vec3 nk) {
-    float wz = pow(1.0 / (1.0 + frame.weights.z * abs(dk - d)), frame.weights.x);
-    float wn = pow((dot(n, nk) + 1.0 + frame.weights.w) / (2.0 + frame.weights.w), frame.weights.y);
-    return wz * wn;
+    float log_wz = -frame.weights.x * log2(1.0 + frame.weights.z * abs(dk - d));
+    float log_wn = frame.weights.y * log2((dot(n, nk) + 1.0 + frame.weights.w) / (2.0 + frame.weights.w));
+    return exp2(log_wz + log_wn);
 }
 
-// The falloff rho(d) = 1 - min(1, d^2 / d_max^2).
-float falloff(float dist2) {
+// The contribution of an occluder at offset v from a surface point with normal n:
+// rho(|v|) * max(0, n . v / |v|), with rho(d) = 1 - min(1, d^2 / d_max^2). A zero offset
+// contributes 0 (the clamp keeps inversesqrt finite).
+float occlusion_term(vec3 n, vec3 v) {
+    float dist2 = max(dot(v, v), 1e-30);
     float dmax = frame.ao_params.x;
-    return 1.0 - min(1.0, dist2 / (dmax * dmax));
+    return max(0.0, dot(n, v)) * inversesqrt(dist2) * max(0.0, 1.0 - dist2 / (dmax * dmax));
 }
 
 // Projected radius of influence in pixels of a level of scale `scale`, at eye depth d, capped.

@@ -4,6 +4,7 @@
 // four children by eye depth (sky sorts last); if the farthest minus the nearest is within
 // d_threshold take the mean of the two middle children, otherwise the second nearest alone, so
 // that no parent averages across a depth edge. CPU twin: src/reference/downsample.rs.
+#extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -26,7 +27,7 @@ void main() {
     ivec2 last = ivec2(pc.src_extent) - 1;
     float z[4];
     vec3 n[4];
-    for (int k = 0; k < 4; ++k) {
+    [[unroll]] for (int k = 0; k < 4; ++k) {
         ivec2 c = min(2 * p + ivec2(k & 1, k >> 1), last);
         if (pc.level == 1u) {
             read_engine(c, z[k], n[k]);
@@ -38,14 +39,8 @@ void main() {
         if (z[k] == 0.0) z[k] = 1.0 / 0.0; // sky sorts after every surface
     }
     // Sorting network (same order as the reference): ties keep a fixed, shared order.
-    const ivec2 NETWORK[5] = ivec2[](ivec2(0, 1), ivec2(2, 3), ivec2(0, 2), ivec2(1, 3), ivec2(1, 2));
-    for (int s = 0; s < 5; ++s) {
-        int a = NETWORK[s].x, b = NETWORK[s].y;
-        if (z[b] < z[a]) {
-            float tz = z[a]; z[a] = z[b]; z[b] = tz;
-            vec3 tn = n[a]; n[a] = n[b]; n[b] = tn;
-        }
-    }
+#define COMPARE_SWAP(a, b) if (z[b] < z[a]) { float tz = z[a]; z[a] = z[b]; z[b] = tz; vec3 tn = n[a]; n[a] = n[b]; n[b] = tn; }
+    COMPARE_SWAP(0, 1) COMPARE_SWAP(2, 3) COMPARE_SWAP(0, 2) COMPARE_SWAP(1, 3) COMPARE_SWAP(1, 2)
     float d;
     vec3 normal;
     if (z[3] - z[0] <= frame.ao_params.z) {

@@ -3,20 +3,22 @@
 // max, average, count) and calls `load_coarser_tile` before its barrier.
 // CPU twin: src/reference/upsample.rs.
 
-// The coarse texels one 16x16 tile of this level can touch: 10x10 from (tile_origin / 2 - 1).
-shared float coarse_depth[100];
-shared uint coarse_normal[100];
-shared vec3 coarse_value[100]; // max, sum (= average * count), count
+// The coarse texels one GROUP_SIZE^2 tile of this level can touch: COARSE_SIDE^2 texels from
+// (tile_origin / 2 - 1).
+const int COARSE_SIDE = GROUP_SIZE / 2 + 2;
+shared vec4 coarse_geometry[COARSE_SIDE * COARSE_SIDE]; // decoded normal, eye depth
+shared vec3 coarse_value[COARSE_SIDE * COARSE_SIDE];    // max, sum (= average * count), count
 
-void load_coarser_tile(ivec2 tile_origin, uint lid) {
+void load_coarser_tile(ivec2 tile_origin) {
     ivec2 base = tile_origin / 2 - 1;
     ivec2 last = ivec2(pc.src_extent) - 1;
-    for (uint i = lid; i < 100u; i += 256u) {
-        ivec2 c = clamp(base + ivec2(i % 10u, i / 10u), ivec2(0), last);
+    ivec2 l = ivec2(gl_LocalInvocationID.xy);
+    if (l.x < COARSE_SIDE && l.y < COARSE_SIDE) {
+        ivec2 c = clamp(base + l, ivec2(0), last);
         uvec2 g = imageLoad(coarser_chain, c).xy;
         vec4 v = imageLoad(coarser_ao, c);
-        coarse_depth[i] = uintBitsToFloat(g.x);
-        coarse_normal[i] = g.y;
+        int i = l.y * COARSE_SIDE + l.x;
+        coarse_geometry[i] = vec4(decode_normal(g.y), uintBitsToFloat(g.x));
         coarse_value[i] = vec3(v.x, v.y * v.z, v.z);
     }
 }
@@ -31,19 +33,19 @@ vec3 upsample_coarser(ivec2 p, ivec2 tile_origin, float d, vec3 n) {
     vec2 f = vec2((p.x & 1) == 0 ? 0.75 : 0.25, (p.y & 1) == 0 ? 0.75 : 0.25);
     vec3 acc = vec3(0.0);
     float wsum = 0.0;
-    for (int k = 0; k < 4; ++k) {
+    [[unroll]] for (int k = 0; k < 4; ++k) {
         ivec2 o = ivec2(k & 1, k >> 1);
         ivec2 c = clamp(c0 + o, ivec2(0), last) - base;
-        int i = c.y * 10 + c.x;
+        int i = c.y * COARSE_SIDE + c.x;
         float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
-        float dk = coarse_depth[i];
-        float w = dk == 0.0 ? 0.0 : wb * bilateral_weight(d, n, dk, decode_normal(coarse_normal[i]));
+        vec4 g = coarse_geometry[i];
+        float w = g.w == 0.0 ? 0.0 : wb * bilateral_weight(d, n, g.w, g.xyz);
         acc += w * coarse_value[i];
         wsum += w;
     }
     if (wsum > 1e-30) return acc / wsum;
     ivec2 c = clamp(p >> 1, ivec2(0), last) - base;
-    return coarse_value[c.y * 10 + c.x];
+    return coarse_value[c.y * COARSE_SIDE + c.x];
 }
 
 // Carries (max, sum, count) one level up with this level's AO and sample count.

@@ -233,16 +233,34 @@ pub fn named_scenes() -> Vec<NamedScene> {
 /// spheres, seen from inside so that every pixel is a surface (no sky to skip). Radius of
 /// influence around 1 unit suits it.
 pub fn courtyard() -> NamedScene {
-    let mut prims = vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y }];
+    let mut prims = vec![Prim::Plane {
+        point: Vec3::ZERO,
+        normal: Vec3::Y,
+    }];
     let wall = |min: Vec3, max: Vec3| Prim::Cuboid { min, max };
-    prims.push(wall(Vec3::new(-12.0, 0.0, -12.5), Vec3::new(12.0, 30.0, -12.0)));
-    prims.push(wall(Vec3::new(-12.0, 0.0, 12.0), Vec3::new(12.0, 30.0, 12.5)));
-    prims.push(wall(Vec3::new(-12.5, 0.0, -12.0), Vec3::new(-12.0, 30.0, 12.0)));
-    prims.push(wall(Vec3::new(12.0, 0.0, -12.0), Vec3::new(12.5, 30.0, 12.0)));
+    prims.push(wall(
+        Vec3::new(-12.0, 0.0, -12.5),
+        Vec3::new(12.0, 30.0, -12.0),
+    ));
+    prims.push(wall(
+        Vec3::new(-12.0, 0.0, 12.0),
+        Vec3::new(12.0, 30.0, 12.5),
+    ));
+    prims.push(wall(
+        Vec3::new(-12.5, 0.0, -12.0),
+        Vec3::new(-12.0, 30.0, 12.0),
+    ));
+    prims.push(wall(
+        Vec3::new(12.0, 0.0, -12.0),
+        Vec3::new(12.5, 30.0, 12.0),
+    ));
     for i in 0..6 {
         let z = -10.0 + i as f32 * 4.0;
         for x in [-8.0, 8.0] {
-            prims.push(wall(Vec3::new(x - 0.5, 0.0, z - 0.5), Vec3::new(x + 0.5, 8.0, z + 0.5)));
+            prims.push(wall(
+                Vec3::new(x - 0.5, 0.0, z - 0.5),
+                Vec3::new(x + 0.5, 8.0, z + 0.5),
+            ));
         }
     }
     let mut rng = Rng(7);
@@ -252,8 +270,16 @@ pub fn courtyard() -> NamedScene {
         if rng.next_f32() < 0.5 {
             prims.push(wall(Vec3::new(x, 0.0, z), Vec3::new(x + s, s, z + s)));
         } else {
-            prims.push(Prim::Sphere { center: Vec3::new(x, s, z), radius: s });
+            prims.push(Prim::Sphere {
+                center: Vec3::new(x, s, z),
+                radius: s,
+            });
         }
     }
-    ("courtyard", prims, Vec3::new(-3.0, 3.0, 10.0), Vec3::new(2.0, 1.0, -6.0))
+    (
+        "courtyard",
+        prims,
+        Vec3::new(-3.0, 3.0, 10.0),
+        Vec3::new(2.0, 1.0, -6.0),
+    )
 }

@@ -7,7 +7,7 @@ use crate::gpu::{self, ComputePipeline, ImageDescriptor};
 use ash::vk;
 
 /// Workgroup side (the shader's tile).
-pub const GROUP: u32 = 16;
+pub const GROUP: u32 = 8;
 
 pub(crate) fn pipeline(device: &ash::Device, sampler: vk::Sampler) -> Result<ComputePipeline> {
     ComputePipeline::new(

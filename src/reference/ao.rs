@@ -62,11 +62,13 @@ fn ao_sample(
         return;
     }
     let v = fc.eye_position(q, scale, dq) - pos;
-    let dist2 = v.dot(v);
-    if !(dist2 > 0.0) {
-        return;
-    }
-    acc[0] += falloff(fc, dist2) * (n.dot(v) / dist2.sqrt()).max(0.0);
+    acc[0] += occlusion_term(fc, n, v);
+}
+
+/// rho(|v|) * max(0, n . v / |v|) for an occluder at offset `v`; 0 for a zero offset.
+pub fn occlusion_term(fc: &FrameConstants, n: Vec3, v: Vec3) -> f32 {
+    let dist2 = v.dot(v).max(1e-30);
+    n.dot(v).max(0.0) / dist2.sqrt() * falloff(fc, dist2)
 }
 
 fn average(acc: [f32; 2]) -> [f32; 2] {
