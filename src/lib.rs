@@ -6,6 +6,7 @@
 pub mod error;
 pub mod frame;
 pub mod gpu;
+#[cfg(feature = "harness")]
 pub mod harness;
 mod mssao;
 pub mod passes;

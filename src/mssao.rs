@@ -269,7 +269,8 @@ impl Mssao {
         DebugImages {
             chain: &self.images.chain,
             level_ao: &self.images.level_ao,
-            history: &self.images.history[(1 - self.history_read) as usize],
+            // `record` flips the read index after writing: the last written is the next read.
+            history: &self.images.history[self.history_read as usize],
         }
     }
 

@@ -8,8 +8,12 @@
 //! The validation gate: [`Harness::finish`] destroys the device while the messenger still
 //! listens (so leaked objects are reported) and returns every message recorded.
 
+pub mod atrium;
 pub mod floor;
 pub mod gbuffer;
+pub mod output;
+pub mod raster;
+pub mod scene;
 pub mod synthetic;
 
 pub use gbuffer::TestEngine;

@@ -1,0 +1,284 @@
+//! Renders a scene through a G-buffer pass, runs MSSAO on it and writes the AO (EXR and PNG),
+//! a simply lit image and `timings.json`.
+//!
+//! `cargo run --release --example sponza` renders the built-in atrium;
+//! `--scene ../shared/scenes/sponza_crytek/sponza_crytek.glb --view crytek` a glTF file.
+
+use ash::vk;
+use clap::Parser;
+use glam::Vec3;
+use mssao::harness::output;
+use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh, Light, LitPass, Mesh};
+use mssao::harness::{atrium, scene, Harness, HarnessOptions};
+use mssao::{Camera, Config, DeviceContext, ImageAccess, Mssao, Preset, Settings};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(about = "Render a scene's G-buffer and its MSSAO")]
+struct Args {
+    /// glTF (.gltf or .glb) file; the built-in atrium when absent.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Camera as eye,target: `ex,ey,ez,tx,ty,tz`.
+    #[arg(long, allow_hyphen_values = true)]
+    camera: Option<String>,
+    /// A named view: atrium, crytek, dabrovic (or the glTF file's first camera: gltf).
+    #[arg(long)]
+    view: Option<String>,
+    /// Image size WxH.
+    #[arg(long, default_value = "1024x1024")]
+    size: String,
+    /// low, medium or high.
+    #[arg(long, default_value = "medium")]
+    preset: String,
+    /// Radius of influence in scene units (default: from the named view, else 1).
+    #[arg(long)]
+    radius: Option<f32>,
+    /// Frames along a slow orbit; the temporal filter works across them.
+    #[arg(long, default_value_t = 1)]
+    frames: usize,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Reverse-Z depth with an infinite far plane.
+    #[arg(long)]
+    reverse_z: bool,
+    /// Run under the validation layer (slower).
+    #[arg(long)]
+    validate: bool,
+}
+
+/// (eye, target, radius) of the named views.
+fn named_view(name: &str) -> Option<(Vec3, Vec3, f32)> {
+    match name {
+        "atrium" => Some((atrium::ATRIUM_VIEW.0, atrium::ATRIUM_VIEW.1, 1.0)),
+        // Crytek Sponza is about 0.2 m per unit: a 1 m radius is 5 units.
+        "crytek" => Some((
+            Vec3::new(-2.0, 12.0, 55.0),
+            Vec3::new(-2.0, 18.0, -40.0),
+            5.0,
+        )),
+        "dabrovic" => Some((Vec3::new(13.0, 3.0, 0.0), Vec3::new(-10.0, 4.0, 0.0), 1.0)),
+        _ => None,
+    }
+}
+
+fn parse_camera(s: &str) -> Result<(Vec3, Vec3), String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("--camera: {e}"))?;
+    if v.len() != 6 {
+        return Err("--camera takes six numbers: ex,ey,ez,tx,ty,tz".into());
+    }
+    Ok((Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5])))
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args = Args::parse();
+    let (w, h) = args.size.split_once('x').ok_or("--size must be WxH")?;
+    let extent = vk::Extent2D {
+        width: w.parse()?,
+        height: h.parse()?,
+    };
+    let preset = match args.preset.as_str() {
+        "low" => Preset::Low,
+        "medium" => Preset::Medium,
+        "high" => Preset::High,
+        other => return Err(format!("unknown preset {other}").into()),
+    };
+
+    let load_start = std::time::Instant::now();
+    let (mesh, scene_cameras, scene_name): (Mesh, Vec<(Vec3, Vec3)>, String) = match &args.scene {
+        Some(path) => {
+            let loaded = scene::load(path)?;
+            (loaded.mesh, loaded.cameras, path.display().to_string())
+        }
+        None => (atrium::atrium(), Vec::new(), "built-in atrium".into()),
+    };
+    let load_ms = load_start.elapsed().as_secs_f64() * 1e3;
+    let (lo, hi) = mesh.bounds();
+    println!(
+        "scene: {scene_name}: {} triangles, {} vertices, bounds {lo:.1}..{hi:.1}, loaded in {load_ms:.0} ms",
+        mesh.triangle_count(),
+        mesh.positions.len()
+    );
+
+    let default_view = if args.scene.is_none() {
+        "atrium"
+    } else {
+        "gltf"
+    };
+    let view_name = args
+        .view
+        .clone()
+        .unwrap_or_else(|| default_view.to_string());
+    let (eye, target, view_radius) = if let Some(c) = &args.camera {
+        let (e, t) = parse_camera(c)?;
+        (e, t, 1.0)
+    } else if let Some(v) = named_view(&view_name) {
+        v
+    } else if let Some(&(e, t)) = scene_cameras.first() {
+        (e, t, 1.0)
+    } else {
+        // Frame the bounds: from outside one corner, looking at the centre.
+        let centre = 0.5 * (lo + hi);
+        (
+            centre + (hi - lo) * Vec3::new(0.6, 0.4, 0.9),
+            centre,
+            0.02 * (hi - lo).length(),
+        )
+    };
+    let radius = args.radius.unwrap_or(view_radius);
+    let settings = Settings {
+        timestamps: true,
+        ..Settings::preset(preset, radius)
+    };
+    let settings = if args.reverse_z {
+        Settings {
+            depth: mssao::DepthConvention::Reverse,
+            ..settings
+        }
+    } else {
+        settings
+    };
+
+    let h = Harness::new(HarnessOptions {
+        validation: args.validate,
+    })?;
+    println!("device: {}", h.device_name());
+    let gpu_mesh = GpuMesh::new(&h, &mesh)?;
+    let mut gbuffer = GBufferPass::new(&h, extent, args.reverse_z)?;
+    let mut lit = LitPass::new(&h, extent)?;
+    let ctx = DeviceContext {
+        instance: &h.instance,
+        physical_device: h.physical_device,
+        device: &h.device,
+    };
+    let config = Config {
+        extent,
+        frames_in_flight: 1,
+        depth_format: mssao::harness::raster::DEPTH_FORMAT,
+        normal_format: mssao::harness::raster::NORMAL_FORMAT,
+        output_access: ImageAccess::FRAGMENT_SAMPLED,
+        settings,
+    };
+    let mut module = Mssao::new(&ctx, &config)?;
+    println!(
+        "mssao: {} ({} bytes of GPU memory, {:.2} per pixel)",
+        module.levels().reason,
+        module.memory_bytes(),
+        module.memory_bytes() as f64 / (extent.width as f64 * extent.height as f64)
+    );
+
+    let aspect = extent.width as f32 / extent.height as f32;
+    let projection = vulkan_projection(
+        60f32.to_radians(),
+        aspect,
+        0.05 * radius.min(1.0),
+        1000.0,
+        args.reverse_z,
+    );
+    let orbit = |frame: usize| {
+        let angle = frame as f32 * 0.01;
+        let offset = eye - target;
+        let rotated = glam::Quat::from_rotation_y(angle) * offset;
+        Camera {
+            view: glam::Mat4::look_at_rh(target + rotated, target, Vec3::Y),
+            projection,
+        }
+    };
+    let light = Light {
+        direction: Vec3::new(0.3, -1.0, -0.4),
+        ambient: Vec3::new(0.75, 0.75, 0.72),
+        sun: Vec3::new(0.35, 0.33, 0.3),
+    };
+    let mut timings: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    let mut previous = None;
+    for frame in 0..args.frames {
+        let camera = orbit(frame);
+        // The lit pass needs a light in eye space.
+        let eye_light = Light {
+            direction: glam::Mat3::from_mat4(camera.view) * light.direction,
+            ..light
+        };
+        let output = h.one_shot(|cmd| -> mssao::Result<()> {
+            gbuffer.record(&h.device, cmd, &gpu_mesh, &camera);
+            let output = module.record(cmd, &gbuffer.inputs(0, camera, previous))?;
+            gbuffer.module_recorded();
+            lit.record(&h.device, cmd, output.view, &mut gbuffer, &eye_light);
+            Ok(())
+        })?;
+        output?;
+        previous = Some(camera);
+        if let Some(t) = module.timings(0)? {
+            for pass in t {
+                timings.entry(pass.name).or_default().push(pass.ms);
+            }
+        }
+        if args.frames > 1 {
+            eprint!("\rframe {}/{}", frame + 1, args.frames);
+        }
+    }
+    if args.frames > 1 {
+        eprintln!();
+    }
+
+    std::fs::create_dir_all(&args.out)?;
+    let ao_image = module.output_image().ok_or("no output")?;
+    let ao: Vec<f32> = h
+        .read_image(ao_image, 2, ImageAccess::FRAGMENT_SAMPLED)?
+        .chunks_exact(2)
+        .map(|b| mssao::reference::f16_to_f32(u16::from_le_bytes([b[0], b[1]])))
+        .collect();
+    output::write_exr_gray(&args.out.join("ao.exr"), extent.width, extent.height, &ao)?;
+    output::write_png_gray(&args.out.join("ao.png"), extent.width, extent.height, &ao)?;
+    let rgba = h.read_image(&lit.image, 4, lit.image_access())?;
+    output::write_png_rgba(
+        &args.out.join("lit.png"),
+        extent.width,
+        extent.height,
+        &rgba,
+    )?;
+
+    let medians: BTreeMap<String, f64> = timings
+        .into_iter()
+        .map(|(k, mut v)| {
+            v.sort_by(f64::total_cmp);
+            (k, v[v.len() / 2])
+        })
+        .collect();
+    let total: f64 = medians.values().sum();
+    println!("ms per pass (median of {} frames):", args.frames);
+    for (name, ms) in &medians {
+        println!("  {name:>14}: {ms:8.3}");
+    }
+    println!("  {:>14}: {total:8.3}", "total");
+    let json = serde_json::json!({
+        "device": h.device_name(), "scene": scene_name, "width": extent.width, "height": extent.height,
+        "levels": module.levels().count, "frames": args.frames, "passes_ms": medians, "total_ms": total,
+    });
+    std::fs::write(
+        args.out.join("timings.json"),
+        serde_json::to_string_pretty(&json)?,
+    )?;
+    println!(
+        "wrote {}/ao.exr, ao.png, lit.png, timings.json",
+        args.out.display()
+    );
+
+    module.destroy();
+    lit.destroy(&h.device);
+    gbuffer.destroy(&h.device);
+    gpu_mesh.destroy(&h.device);
+    let messages = h.finish();
+    if args.validate && !messages.is_empty() {
+        for m in &messages {
+            eprintln!("{m}");
+        }
+        return Err(format!("validation reported {} messages", messages.len()).into());
+    }
+    Ok(())
+}

@@ -1,0 +1,215 @@
+//! glTF scenes (`.gltf` and `.glb`) as the examples need them: the default scene's node
+//! hierarchy flattened into one world-space [`Mesh`] of positions, normals and indices, plus the
+//! file's perspective cameras. Materials and textures are not read.
+
+use super::raster::Mesh;
+use glam::{Mat4, Vec3};
+use std::path::{Path, PathBuf};
+
+/// A loaded scene.
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    /// Every triangle of the default scene, in world space.
+    pub mesh: Mesh,
+    /// The scene's cameras as (eye, target) in world space.
+    pub cameras: Vec<(Vec3, Vec3)>,
+}
+
+/// Why a file could not be loaded: the file and what is wrong with it.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct SceneError {
+    /// The file.
+    pub path: PathBuf,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Loads `path`.
+pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
+    let fail = |message: String| SceneError {
+        path: path.to_path_buf(),
+        message,
+    };
+    let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let gltf =
+        gltf::Gltf::from_slice(&bytes).map_err(|e| fail(format!("not a valid glTF file: {e}")))?;
+    let buffers = load_buffers(path, &gltf).map_err(fail)?;
+    let scene = gltf
+        .document
+        .default_scene()
+        .or_else(|| gltf.document.scenes().next())
+        .ok_or_else(|| fail("the file has no scene".into()))?;
+    let mut out = LoadedScene {
+        mesh: Mesh::default(),
+        cameras: Vec::new(),
+    };
+    for node in scene.nodes() {
+        visit(&node, Mat4::IDENTITY, &buffers, &mut out, 0).map_err(fail)?;
+    }
+    if out.mesh.indices.is_empty() {
+        return Err(fail("the default scene has no triangles".into()));
+    }
+    Ok(out)
+}
+
+fn visit(
+    node: &gltf::Node,
+    parent: Mat4,
+    buffers: &[Vec<u8>],
+    out: &mut LoadedScene,
+    depth: u32,
+) -> Result<(), String> {
+    if depth > 256 {
+        return Err("node hierarchy deeper than 256 (a cycle?)".into());
+    }
+    let transform = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+    if let Some(mesh) = node.mesh() {
+        for primitive in mesh.primitives() {
+            let part = read_primitive(&primitive, buffers).map_err(|e| {
+                format!("mesh {} primitive {}: {e}", mesh.index(), primitive.index())
+            })?;
+            out.mesh.append(&part, transform);
+        }
+    }
+    if let Some(camera) = node.camera() {
+        if let gltf::camera::Projection::Perspective(_) = camera.projection() {
+            let eye = transform.transform_point3(Vec3::ZERO);
+            let forward = transform.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+            out.cameras.push((eye, eye + forward));
+        }
+    }
+    for child in node.children() {
+        visit(&child, transform, buffers, out, depth + 1)?;
+    }
+    Ok(())
+}
+
+fn read_primitive(primitive: &gltf::Primitive, buffers: &[Vec<u8>]) -> Result<Mesh, String> {
+    let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or("no POSITION attribute")?
+        .map(Vec3::from_array)
+        .collect();
+    let count = positions.len() as u32;
+    let raw: Vec<u32> = match reader.read_indices() {
+        Some(indices) => indices.into_u32().collect(),
+        None => (0..count).collect(),
+    };
+    if let Some(&bad) = raw.iter().find(|&&i| i >= count) {
+        return Err(format!("index {bad} past the {count} vertices"));
+    }
+    use gltf::mesh::Mode;
+    let indices: Vec<u32> = match primitive.mode() {
+        Mode::Triangles => raw.chunks_exact(3).flatten().copied().collect(),
+        Mode::TriangleStrip => (2..raw.len())
+            .flat_map(|i| {
+                if i % 2 == 0 {
+                    [raw[i - 2], raw[i - 1], raw[i]]
+                } else {
+                    [raw[i - 1], raw[i - 2], raw[i]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (2..raw.len())
+            .flat_map(|i| [raw[0], raw[i - 1], raw[i]])
+            .collect(),
+        other => {
+            return Err(format!(
+                "{other:?} primitives are not triangles; AO needs surfaces"
+            ))
+        }
+    };
+    let normals = match reader.read_normals() {
+        Some(n) => {
+            let n: Vec<Vec3> = n.map(Vec3::from_array).collect();
+            if n.len() != positions.len() {
+                return Err("NORMAL and POSITION counts differ".into());
+            }
+            n
+        }
+        None => generate_normals(&positions, &indices),
+    };
+    Ok(Mesh {
+        positions,
+        normals,
+        indices,
+    })
+}
+
+/// Area-weighted vertex normals of an indexed triangle list.
+pub fn generate_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
+    let mut normals = vec![Vec3::ZERO; positions.len()];
+    for t in indices.chunks_exact(3) {
+        let (a, b, c) = (
+            positions[t[0] as usize],
+            positions[t[1] as usize],
+            positions[t[2] as usize],
+        );
+        let n = (b - a).cross(c - a);
+        for &i in t {
+            normals[i as usize] += n;
+        }
+    }
+    normals.into_iter().map(Vec3::normalize_or_zero).collect()
+}
+
+fn load_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, String> {
+    let mut out = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => gltf
+                .blob
+                .clone()
+                .ok_or("buffer refers to a missing GLB binary chunk")?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let (_, encoded) = rest
+                        .split_once(";base64,")
+                        .ok_or("data URI is not base64")?;
+                    decode_base64(encoded).ok_or("invalid base64 in a data URI")?
+                } else {
+                    let file = path.parent().unwrap_or(Path::new(".")).join(uri);
+                    std::fs::read(&file).map_err(|e| format!("buffer {}: {e}", file.display()))?
+                }
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(format!(
+                "buffer {} holds {} bytes, the file declares {}",
+                buffer.index(),
+                data.len(),
+                buffer.length()
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+fn decode_base64(s: &str) -> Option<Vec<u8>> {
+    let value = |c: u8| match c {
+        b'A'..=b'Z' => Some(c - b'A'),
+        b'a'..=b'z' => Some(c - b'a' + 26),
+        b'0'..=b'9' => Some(c - b'0' + 52),
+        b'+' | b'-' => Some(62),
+        b'/' | b'_' => Some(63),
+        _ => None,
+    };
+    let mut out = Vec::with_capacity(s.len() * 3 / 4);
+    let (mut acc, mut bits) = (0u32, 0);
+    for &c in s
+        .as_bytes()
+        .iter()
+        .filter(|c| !c.is_ascii_whitespace() && **c != b'=')
+    {
+        acc = (acc << 6) | u32::from(value(c)?);
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+        }
+    }
+    Some(out)
+}
