@@ -192,8 +192,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let light = Light {
         direction: Vec3::new(0.3, -1.0, -0.4),
-        ambient: Vec3::new(0.75, 0.75, 0.72),
-        sun: Vec3::new(0.35, 0.33, 0.3),
+        ambient: Vec3::new(0.45, 0.45, 0.43),
+        sun: Vec3::new(0.5, 0.47, 0.42),
     };
     let mut timings: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     let mut previous = None;

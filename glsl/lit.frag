@@ -1,6 +1,5 @@
 #version 460
 // How an engine uses the AO: ambient light times accessibility plus one directional light.
-layout(location = 0) in vec2 uv;
 layout(location = 0) out vec4 color;
 layout(set = 0, binding = 0) uniform sampler2D accessibility;
 layout(set = 0, binding = 1) uniform sampler2D eye_normal;

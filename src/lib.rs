@@ -1,7 +1,66 @@
 //! # mssao
 //!
 //! Multi-Resolution Screen-Space Ambient Occlusion (Hoang & Low, VRST 2010) as a Vulkan engine
-//! module in raw `ash`.
+//! module in raw `ash`. The engine hands in its device, its depth and normal images and its
+//! camera; [`Mssao::record`] records compute dispatches into the engine's command buffer and
+//! returns the AO image with the state it is left in.
+//!
+//! ## Integration
+//!
+//! ```no_run
+//! # fn frame(instance: &ash::Instance, physical_device: ash::vk::PhysicalDevice, device: &ash::Device,
+//! #          cmd: ash::vk::CommandBuffer, depth: mssao::InputImage, normal: mssao::InputImage,
+//! #          camera: mssao::Camera, previous: Option<mssao::Camera>, frame_index: usize) -> mssao::Result<()> {
+//! use ash::vk;
+//! use mssao::{Config, DeviceContext, FrameInputs, ImageAccess, Mssao, Settings};
+//!
+//! // Once (and again on resize: `ao.resize(extent)`):
+//! let ctx = DeviceContext { instance, physical_device, device };
+//! let mut ao = Mssao::new(&ctx, &Config {
+//!     extent: vk::Extent2D { width: 1920, height: 1080 },
+//!     frames_in_flight: 2,
+//!     depth_format: vk::Format::D32_SFLOAT,
+//!     normal_format: vk::Format::A2B10G10R10_UNORM_PACK32,
+//!     output_access: ImageAccess::FRAGMENT_SAMPLED, // how the engine will read the AO
+//!     settings: Settings { radius: 0.5, ..Settings::default() },
+//! })?;
+//!
+//! // Each frame, after the G-buffer pass, in the engine's command buffer:
+//! let output = ao.record(cmd, &FrameInputs { frame_index, depth, normal, camera, previous_camera: previous })?;
+//! // `output.view` is R16_SFLOAT accessibility, in `output.access` (here: fragment-sampled,
+//! // SHADER_READ_ONLY_OPTIMAL). Sample it in the lighting pass; no further barrier is needed.
+//!
+//! // At shutdown, once the GPU is idle:
+//! ao.destroy();
+//! # Ok(()) }
+//! ```
+//!
+//! ## The contract
+//!
+//! - **Device**: Vulkan 1.3 with `synchronization2` enabled; a queue with compute.
+//! - **Inputs**: depth (`D32_SFLOAT`, `D16_UNORM` or `X8_D24_UNORM_PACK32`, standard or
+//!   reverse-Z as [`Settings::depth`] declares; sky is the far value) and normals
+//!   ([`NORMAL_FORMATS`], view or world space as [`Settings::normals`] declares), each with the
+//!   stage, access and layout it was last written in. After `record` both are in
+//!   `SHADER_READ_ONLY_OPTIMAL`, last read by compute shaders ([`ImageAccess::COMPUTE_SAMPLED`]).
+//! - **Camera**: right-handed view, perspective projection with `clip.w = -z_eye` (any depth
+//!   range, finite or infinite far plane, y flipped or not). Previous frame's camera for the
+//!   temporal filter; `None` on a cut.
+//! - **Frames in flight**: `frame_index` in `0..frames_in_flight`; the engine has waited for
+//!   the last submission that used that slot (its usual fence wait). Nothing inside `record`
+//!   waits on the device.
+//! - **Output**: [`OUTPUT_FORMAT`] (R16_SFLOAT), occlusion or accessibility as
+//!   [`Settings::output`] says, left in [`Config::output_access`].
+//! - **Errors**: every call returns [`Result`]; on error nothing is recorded and nothing leaks.
+//!
+//! ## Layout
+//!
+//! - [`Mssao`] (`src/mssao.rs`): resources, descriptors, barriers; `record` is the frame's whole
+//!   data flow in one function.
+//! - [`passes`]: one file per compute pass, named after its shader in `glsl/`.
+//! - [`reference`]: the CPU twin of every pass, for tests.
+//! - [`settings`], [`frame`]: what the caller tunes and hands in.
+//! - `harness` (feature `harness`, on for tests and examples): the headless engine stand-in.
 
 pub mod error;
 pub mod frame;

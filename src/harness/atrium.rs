@@ -50,25 +50,24 @@ fn add_arch(
 ) {
     let segments = 9;
     let radius = 0.5 * span;
-    let axis = along.cross(Vec3::Y).normalize();
     for i in 0..segments {
         let a = std::f32::consts::PI * (i as f32 + 0.5) / segments as f32;
-        let dir = along * a.cos() + Vec3::Y * a.sin();
-        let center = base + dir * (radius + 0.5 * thickness);
+        let radial = along * a.cos() + Vec3::Y * a.sin();
+        let tangent = Vec3::Y * a.cos() - along * a.sin();
+        let center = base + radial * (radius + 0.5 * thickness);
         let length = std::f32::consts::PI * (radius + thickness) / segments as f32 * 1.05;
-        let rotation = Quat::from_axis_angle(axis, -(a - std::f32::consts::FRAC_PI_2));
-        // Local x of the box runs along the arch's tangent, y radially, z across.
-        let basis = Quat::from_mat3(&glam::Mat3::from_cols(
-            along,
-            Vec3::Y,
-            along.cross(Vec3::Y).normalize() * -1.0,
+        // Local x runs along the arch, y outwards, z across the arcade.
+        let rotation = Quat::from_mat3(&glam::Mat3::from_cols(
+            tangent,
+            radial,
+            tangent.cross(radial),
         ));
         add_box(
             mesh,
             cube,
             center,
             Vec3::new(length, thickness, depth),
-            rotation * basis,
+            rotation,
         );
     }
 }
