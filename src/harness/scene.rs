@@ -127,7 +127,7 @@ fn read_primitive(primitive: &gltf::Primitive, buffers: &[Vec<u8>]) -> Result<Me
             if n.len() != positions.len() {
                 return Err("NORMAL and POSITION counts differ".into());
             }
-            n
+            repair_normals(n, &positions, &indices)
         }
         None => generate_normals(&positions, &indices),
     };
@@ -138,9 +138,26 @@ fn read_primitive(primitive: &gltf::Primitive, buffers: &[Vec<u8>]) -> Result<Me
     })
 }
 
-/// Area-weighted vertex normals of an indexed triangle list.
+/// Normalises the file's normals; zero or non-finite ones (seen in real files) are replaced by
+/// the generated normal of their vertex.
+fn repair_normals(normals: Vec<Vec3>, positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
+    let broken = |n: &Vec3| !(n.is_finite() && n.length_squared() > 1e-12);
+    if !normals.iter().any(broken) {
+        return normals.into_iter().map(Vec3::normalize).collect();
+    }
+    let generated = generate_normals(positions, indices);
+    normals
+        .into_iter()
+        .zip(generated)
+        .map(|(n, g)| if broken(&n) { g } else { n.normalize() })
+        .collect()
+}
+
+/// Area-weighted vertex normals of an indexed triangle list. Where the faces around a vertex
+/// cancel (a vertex shared by opposite faces), its largest face's normal is used instead.
 pub fn generate_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
-    let mut normals = vec![Vec3::ZERO; positions.len()];
+    let mut sums = vec![Vec3::ZERO; positions.len()];
+    let mut largest = vec![Vec3::ZERO; positions.len()];
     for t in indices.chunks_exact(3) {
         let (a, b, c) = (
             positions[t[0] as usize],
@@ -149,10 +166,23 @@ pub fn generate_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
         );
         let n = (b - a).cross(c - a);
         for &i in t {
-            normals[i as usize] += n;
+            sums[i as usize] += n;
+            if n.length_squared() > largest[i as usize].length_squared() {
+                largest[i as usize] = n;
+            }
         }
     }
-    normals.into_iter().map(Vec3::normalize_or_zero).collect()
+    sums.into_iter()
+        .zip(largest)
+        .map(|(sum, big)| {
+            let n = sum.normalize_or_zero();
+            if n == Vec3::ZERO {
+                big.normalize_or_zero()
+            } else {
+                n
+            }
+        })
+        .collect()
 }
 
 fn load_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, String> {

@@ -1,0 +1,321 @@
+//! Scenes end to end: glTF loading (and refusing bad files), the built-in atrium, the raster
+//! G-buffer pass against the CPU, and the example itself under the validation gate.
+
+mod common;
+
+use ash::vk;
+use glam::{Mat4, Vec3};
+use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh, Mesh};
+use mssao::harness::{atrium, scene};
+use mssao::ImageAccess;
+use std::path::{Path, PathBuf};
+
+fn shared_scenes() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("skipped: ../shared/scenes is absent");
+        None
+    }
+}
+
+fn check_mesh(name: &str, mesh: &Mesh) {
+    assert!(!mesh.indices.is_empty(), "{name}: no triangles");
+    assert_eq!(mesh.indices.len() % 3, 0, "{name}");
+    assert_eq!(mesh.positions.len(), mesh.normals.len(), "{name}");
+    assert!(
+        mesh.indices
+            .iter()
+            .all(|&i| (i as usize) < mesh.positions.len()),
+        "{name}: index out of range"
+    );
+    assert!(
+        mesh.positions.iter().all(|p| p.is_finite()),
+        "{name}: non-finite position"
+    );
+    // Every vertex of a non-degenerate triangle has a unit normal (the file's, or generated
+    // where the file's is zero); vertices no triangle uses may keep a zero one.
+    let mut used = vec![false; mesh.positions.len()];
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| mesh.positions[i as usize]);
+        if (b - a).cross(c - a).length_squared() > 0.0 {
+            t.iter().for_each(|&i| used[i as usize] = true);
+        }
+    }
+    let bad = (0..used.len())
+        .filter(|&i| used[i] && (mesh.normals[i].length() - 1.0).abs() > 1e-3)
+        .count();
+    assert_eq!(
+        bad, 0,
+        "{name}: {bad} vertices of real triangles lack a unit normal"
+    );
+}
+
+#[test]
+fn the_shared_samples_load_with_their_triangle_counts() {
+    let Some(dir) = shared_scenes() else { return };
+    let expected = [
+        ("sponza_crytek/sponza_crytek.glb", Some(236_809)),
+        ("sponza_dabrovic/sponza.glb", Some(66_454)),
+        ("samples/Box.gltf", Some(12)),
+        ("samples/Duck.glb", Some(4_212)),
+        ("samples/sw_cube.gltf", None),
+        ("samples/sw_suzanne.gltf", None),
+        ("samples/sw_teapot.gltf", None),
+        ("samples/sw_sampleroom.gltf", None),
+        ("samples/sw_samplebuilding.gltf", None),
+    ];
+    for (file, triangles) in expected {
+        let start = std::time::Instant::now();
+        let loaded = scene::load(&dir.join(file)).unwrap_or_else(|e| panic!("{e}"));
+        eprintln!(
+            "{file}: {} triangles in {:.0} ms",
+            loaded.mesh.triangle_count(),
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        check_mesh(file, &loaded.mesh);
+        if let Some(t) = triangles {
+            assert_eq!(loaded.mesh.triangle_count(), t, "{file}");
+        }
+    }
+}
+
+#[test]
+fn the_built_in_atrium_is_a_closed_courtyard_of_unit_normals() {
+    let mesh = atrium::atrium();
+    check_mesh("atrium", &mesh);
+    assert!(
+        mesh.triangle_count() > 5_000,
+        "{} triangles",
+        mesh.triangle_count()
+    );
+    let (lo, hi) = mesh.bounds();
+    assert!(
+        lo.y < 0.0 && hi.y > 8.0 && (hi.x - lo.x) > 16.0 && (hi.z - lo.z) > 28.0,
+        "bounds {lo}..{hi}"
+    );
+}
+
+/// Writes `bytes` to a fresh file under the target directory and loads it.
+fn load_bytes(name: &str, bytes: &[u8]) -> Result<scene::LoadedScene, scene::SceneError> {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad-scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    scene::load(&path)
+}
+
+fn gltf_with(mode: u32, indices: &[u16], positions: &[[f32; 3]]) -> Vec<u8> {
+    let mut buffer: Vec<u8> = positions
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let index_offset = buffer.len();
+    buffer.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    while buffer.len() % 4 != 0 {
+        buffer.push(0);
+    }
+    let b64 = base64(&buffer);
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1,"mode":{mode}}}]}}],
+        "buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{b64}"}}],
+        "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{plen}}},{{"buffer":0,"byteOffset":{index_offset},"byteLength":{ilen}}}],
+        "accessors":[{{"bufferView":0,"componentType":5126,"count":{pc},"type":"VEC3","min":[-1,-1,-1],"max":[1,1,1]}},
+                     {{"bufferView":1,"componentType":5123,"count":{ic},"type":"SCALAR"}}]}}"#,
+        len = buffer.len(),
+        plen = positions.len() * 12,
+        ilen = indices.len() * 2,
+        pc = positions.len(),
+        ic = indices.len(),
+    )
+    .into_bytes()
+}
+
+fn base64(data: &[u8]) -> String {
+    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in data.chunks(3) {
+        let n = (u32::from(c[0]) << 16)
+            | (u32::from(*c.get(1).unwrap_or(&0)) << 8)
+            | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(T[((n >> (18 - 6 * k)) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+#[test]
+fn strips_and_fans_convert_and_bad_files_give_errors_that_name_the_file() {
+    let quad = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+    ];
+    let strip = load_bytes("strip.gltf", &gltf_with(5, &[0, 1, 2, 3], &quad)).unwrap();
+    assert_eq!(strip.mesh.triangle_count(), 2);
+    // Generated normals (the file has none) face +z or -z consistently for a planar strip.
+    assert!(
+        strip.mesh.normals.iter().all(|n| n.z.abs() > 0.999),
+        "{:?}",
+        strip.mesh.normals
+    );
+    let fan = load_bytes("fan.gltf", &gltf_with(6, &[0, 1, 3, 2], &quad)).unwrap();
+    assert_eq!(fan.mesh.triangle_count(), 2);
+
+    let refused: Vec<(&str, Vec<u8>, &str)> = vec![
+        (
+            "points.gltf",
+            gltf_with(0, &[0, 1, 2], &quad),
+            "not triangles",
+        ),
+        ("lines.gltf", gltf_with(1, &[0, 1], &quad), "not triangles"),
+        ("bad-index.gltf", gltf_with(4, &[0, 1, 9], &quad), "index 9"),
+        (
+            "not-gltf.glb",
+            b"definitely not a model".to_vec(),
+            "not a valid glTF",
+        ),
+    ];
+    for (name, bytes, what) in refused {
+        let err = load_bytes(name, &bytes).expect_err(name).to_string();
+        assert!(err.contains(name) && err.contains(what), "{name}: {err}");
+    }
+    let missing = scene::load(Path::new("/nonexistent/scene.glb"))
+        .unwrap_err()
+        .to_string();
+    assert!(missing.contains("/nonexistent/scene.glb"), "{missing}");
+
+    // Truncated and corrupted copies of the shared samples: errors, never a panic.
+    let Some(dir) = shared_scenes() else { return };
+    for file in [
+        "samples/Duck.glb",
+        "samples/Box.gltf",
+        "sponza_dabrovic/sponza.glb",
+    ] {
+        let bytes = std::fs::read(dir.join(file)).unwrap();
+        let name = Path::new(file).file_name().unwrap().to_str().unwrap();
+        for fraction in [0.0, 0.1, 0.5, 0.9, 0.999] {
+            let cut = (bytes.len() as f64 * fraction) as usize;
+            let result = load_bytes(&format!("cut-{cut}-{name}"), &bytes[..cut]);
+            assert!(result.is_err(), "{file} cut at {cut} bytes loaded");
+        }
+        let mut rng = mssao::harness::synthetic::Rng(9);
+        for trial in 0..20 {
+            let mut corrupt = bytes.clone();
+            for _ in 0..8 {
+                let i = (rng.next_f32() * corrupt.len() as f32) as usize % corrupt.len();
+                corrupt[i] ^= 0x5A;
+            }
+            // Either loads (the flips hit vertex data) or is refused; it must not panic.
+            if let Ok(loaded) = load_bytes(&format!("corrupt-{trial}-{name}"), &corrupt) {
+                assert!(loaded
+                    .mesh
+                    .indices
+                    .iter()
+                    .all(|&i| (i as usize) < loaded.mesh.positions.len()));
+            }
+        }
+    }
+}
+
+#[test]
+fn the_raster_pass_writes_the_depth_and_normals_the_cpu_expects() {
+    let h = common::harness();
+    let extent = vk::Extent2D {
+        width: 64,
+        height: 48,
+    };
+    let mut mesh = Mesh::default();
+    mesh.append(&atrium::unit_cube(), Mat4::IDENTITY);
+    let gpu_mesh = GpuMesh::new(&h, &mesh).unwrap();
+    for reverse_z in [false, true] {
+        let mut pass = GBufferPass::new(&h, extent, reverse_z).unwrap();
+        let camera = mssao::Camera {
+            view: Mat4::look_at_rh(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, Vec3::Y),
+            projection: vulkan_projection(0.8, 64.0 / 48.0, 0.1, 100.0, reverse_z),
+        };
+        h.one_shot(|cmd| pass.record(&h.device, cmd, &gpu_mesh, &camera))
+            .unwrap();
+        let depth = h
+            .read_image(&pass.depth, 4, ImageAccess::DEPTH_ATTACHMENT)
+            .unwrap();
+        let normal = h
+            .read_image(&pass.normal, 8, ImageAccess::COLOR_ATTACHMENT)
+            .unwrap();
+        let depth_at = |x: u32, y: u32| {
+            let i = ((y * 64 + x) * 4) as usize;
+            f32::from_le_bytes(depth[i..i + 4].try_into().unwrap())
+        };
+        let normal_at = |x: u32, y: u32| {
+            let i = ((y * 64 + x) * 8) as usize;
+            let c = |k: usize| {
+                mssao::reference::f16_to_f32(u16::from_le_bytes([
+                    normal[i + 2 * k],
+                    normal[i + 2 * k + 1],
+                ]))
+            };
+            [c(0), c(1), c(2), c(3)]
+        };
+        // The front face z = 0.5 is at eye depth 2.5; the projection gives its depth value.
+        let p = camera.projection.to_cols_array_2d();
+        let expected = -p[2][2] + p[3][2] / 2.5;
+        for (x, y) in [(32, 24), (28, 20), (36, 27)] {
+            assert!(
+                (depth_at(x, y) - expected).abs() < 1e-6,
+                "reverse_z {reverse_z}: depth {} != {expected}",
+                depth_at(x, y)
+            );
+            let n = normal_at(x, y);
+            assert!(
+                n[2] > 0.999 && n[3] == 1.0,
+                "normal {n:?} should face the camera"
+            );
+        }
+        let sky = if reverse_z { 0.0 } else { 1.0 };
+        assert_eq!(depth_at(1, 1), sky, "corner should be sky");
+        assert_eq!(normal_at(1, 1)[3], 0.0, "sky normal's w is 0");
+        pass.destroy(&h.device);
+    }
+    gpu_mesh.destroy(&h.device);
+    common::assert_clean(h);
+}
+
+#[test]
+fn the_example_runs_end_to_end_under_the_validation_gate() {
+    // Examples are built with the tests; find this profile's `examples/sponza`.
+    let exe = std::env::current_exe().unwrap();
+    let example = exe
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("examples")
+        .join("sponza");
+    assert!(example.exists(), "{} not built", example.display());
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("example-out");
+    let _ = std::fs::remove_dir_all(&out);
+    let status = std::process::Command::new(&example)
+        .args(["--size", "80x60", "--frames", "3", "--validate", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success(), "the example failed: {status}");
+    for file in ["ao.exr", "ao.png", "lit.png", "timings.json"] {
+        assert!(out.join(file).exists(), "{file} missing");
+    }
+    let (w, h, ao) = mssao::harness::output::read_exr_gray(&out.join("ao.exr")).unwrap();
+    assert_eq!((w, h, ao.len()), (80, 60, 4800));
+    assert!(ao.iter().all(|v| (0.0..=1.0).contains(v)));
+    let timings: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("timings.json")).unwrap()).unwrap();
+    assert!(timings["passes_ms"]["finest"].as_f64().unwrap() > 0.0);
+}
