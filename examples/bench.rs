@@ -64,8 +64,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut pass_ms: BTreeMap<String, Vec<f64>> = BTreeMap::new();
         let mut total_ms = Vec::new();
         let mut floor_ms = Vec::new();
+        let mut wall_ms = Vec::new();
         for frame in 0..args.frames + 3 {
+            let start = std::time::Instant::now();
             engine.frame(&mut module, 0, camera, (frame > 0).then_some(camera))?;
+            let wall = start.elapsed().as_secs_f64() * 1e3;
             let timings = module
                 .timings(0)?
                 .ok_or("timestamps not available after the frame")?;
@@ -76,15 +79,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     pass_ms.entry(t.name).or_default().push(t.ms);
                 }
                 floor_ms.push(f);
+                wall_ms.push(wall);
             }
         }
         let floor_median = median(floor_ms);
         let total = median(total_ms);
+        // Submission to fence, on the CPU clock: checks the timestamps' total.
+        let wall = median(wall_ms);
         let passes: BTreeMap<String, f64> =
             pass_ms.into_iter().map(|(k, v)| (k, median(v))).collect();
         let bytes_per_pixel = module.memory_bytes() as f64 / (w as f64 * h as f64);
         println!(
-            "{w}x{h}: total {total:.2} ms, floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px",
+            "{w}x{h}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px",
             total / floor_median,
             module.levels().count
         );
@@ -93,7 +99,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         results.push(json!({
             "width": w, "height": h, "floor_ms": floor_median, "total_ms": total,
-            "ratio_to_floor": total / floor_median, "passes": passes,
+            "ratio_to_floor": total / floor_median, "passes": passes, "submit_to_fence_ms": wall,
             "bytes_per_pixel": bytes_per_pixel, "levels": module.levels().count,
         }));
         floor.destroy(&engine.h.device);

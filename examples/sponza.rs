@@ -11,7 +11,6 @@ use mssao::harness::output;
 use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh, Light, LitPass, Mesh};
 use mssao::harness::{atrium, scene, Harness, HarnessOptions};
 use mssao::{Camera, Config, DeviceContext, ImageAccess, Mssao, Preset, Settings};
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -47,6 +46,9 @@ struct Args {
     /// Run under the validation layer (slower).
     #[arg(long)]
     validate: bool,
+    /// Also write each coarse level's combined AO (`level-N.png`: the running average).
+    #[arg(long)]
+    debug_levels: bool,
 }
 
 /// (eye, target, radius) of the named views.
@@ -159,7 +161,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let config = Config {
         extent,
-        frames_in_flight: 1,
+        frames_in_flight: 2,
         depth_format: mssao::harness::raster::DEPTH_FORMAT,
         normal_format: mssao::harness::raster::NORMAL_FORMAT,
         output_access: ImageAccess::FRAGMENT_SAMPLED,
@@ -195,8 +197,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ambient: Vec3::new(0.45, 0.45, 0.43),
         sun: Vec3::new(0.5, 0.47, 0.42),
     };
-    let mut timings: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    // Pass name -> per-frame ms, in the order the passes run.
+    let mut timings: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut add_timing = |name: &str, ms: f64| match timings.iter_mut().find(|(n, _)| n == name) {
+        Some((_, v)) => v.push(ms),
+        None => timings.push((name.to_string(), vec![ms])),
+    };
     let mut previous = None;
+    // Two timestamps around the G-buffer pass: the engine's own cost, for comparison.
+    let query_info = vk::QueryPoolCreateInfo::default()
+        .query_type(vk::QueryType::TIMESTAMP)
+        .query_count(2);
+    let gbuffer_queries = unsafe { h.device.create_query_pool(&query_info, None) }?;
+    let period_ms = f64::from(h.properties.limits.timestamp_period) * 1e-6;
     for frame in 0..args.frames {
         let camera = orbit(frame);
         // The lit pass needs a light in eye space.
@@ -204,8 +217,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             direction: glam::Mat3::from_mat4(camera.view) * light.direction,
             ..light
         };
-        let output = h.one_shot(|cmd| -> mssao::Result<()> {
+        // The G-buffer goes in its own submission: on lavapipe, rasterisation left pending in
+        // the same command buffer is finished inside later compute timestamps and skews them.
+        h.one_shot(|cmd| {
+            unsafe {
+                h.device.cmd_reset_query_pool(cmd, gbuffer_queries, 0, 2);
+                h.device.cmd_write_timestamp2(
+                    cmd,
+                    vk::PipelineStageFlags2::TOP_OF_PIPE,
+                    gbuffer_queries,
+                    0,
+                );
+            }
             gbuffer.record(&h.device, cmd, &gpu_mesh, &camera);
+            unsafe {
+                h.device.cmd_write_timestamp2(
+                    cmd,
+                    vk::PipelineStageFlags2::ALL_GRAPHICS,
+                    gbuffer_queries,
+                    1,
+                )
+            };
+        })?;
+        let output = h.one_shot(|cmd| -> mssao::Result<()> {
             let output = module.record(cmd, &gbuffer.inputs(0, camera, previous))?;
             gbuffer.module_recorded();
             lit.record(&h.device, cmd, output.view, &mut gbuffer, &eye_light);
@@ -213,13 +247,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })?;
         output?;
         previous = Some(camera);
+        let mut stamps = [0u64; 2];
+        unsafe {
+            h.device.get_query_pool_results(
+                gbuffer_queries,
+                0,
+                &mut stamps,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }?;
+        add_timing(
+            "g-buffer (engine)",
+            (stamps[1] - stamps[0]) as f64 * period_ms,
+        );
         if let Some(t) = module.timings(0)? {
             for pass in t {
-                timings.entry(pass.name).or_default().push(pass.ms);
+                add_timing(&pass.name, pass.ms);
             }
         }
         if args.frames > 1 {
-            eprint!("\rframe {}/{}", frame + 1, args.frames);
+            let done = (frame + 1) * 30 / args.frames;
+            eprint!(
+                "\r[{}{}] frame {}/{}",
+                "#".repeat(done),
+                " ".repeat(30 - done),
+                frame + 1,
+                args.frames
+            );
         }
     }
     if args.frames > 1 {
@@ -242,23 +296,44 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         extent.height,
         &rgba,
     )?;
+    if args.debug_levels {
+        for (i, image) in module.debug_images().level_ao.iter().enumerate() {
+            // (max, average, count) in RGBA16F; write the accessibility of the running average.
+            let texels = h.read_image(image, 8, ImageAccess::COMPUTE_STORAGE)?;
+            let average: Vec<f32> = texels
+                .chunks_exact(8)
+                .map(|t| 1.0 - mssao::reference::f16_to_f32(u16::from_le_bytes([t[2], t[3]])))
+                .collect();
+            let name = format!("level-{}.png", i + 1);
+            output::write_png_gray(
+                &args.out.join(&name),
+                image.extent.width,
+                image.extent.height,
+                &average,
+            )?;
+        }
+    }
 
-    let medians: BTreeMap<String, f64> = timings
+    let medians: Vec<(String, f64)> = timings
         .into_iter()
         .map(|(k, mut v)| {
             v.sort_by(f64::total_cmp);
             (k, v[v.len() / 2])
         })
         .collect();
-    let total: f64 = medians.values().sum();
+    let total: f64 = medians
+        .iter()
+        .filter(|(k, _)| !k.starts_with("g-buffer"))
+        .map(|(_, v)| v)
+        .sum();
     println!("ms per pass (median of {} frames):", args.frames);
     for (name, ms) in &medians {
-        println!("  {name:>14}: {ms:8.3}");
+        println!("  {name:>18}: {ms:8.3}");
     }
-    println!("  {:>14}: {total:8.3}", "total");
+    println!("  {:>18}: {total:8.3}", "MSSAO total");
     let json = serde_json::json!({
         "device": h.device_name(), "scene": scene_name, "width": extent.width, "height": extent.height,
-        "levels": module.levels().count, "frames": args.frames, "passes_ms": medians, "total_ms": total,
+        "levels": module.levels().count, "frames": args.frames, "passes_ms": medians.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<String, serde_json::Value>>(), "total_ms": total,
     });
     std::fs::write(
         args.out.join("timings.json"),
@@ -269,6 +344,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         args.out.display()
     );
 
+    unsafe { h.device.destroy_query_pool(gbuffer_queries, None) };
     module.destroy();
     lit.destroy(&h.device);
     gbuffer.destroy(&h.device);
