@@ -18,10 +18,8 @@ fn main() {
 
     // Watching the directory catches added and removed files; each file is watched for edits.
     println!("cargo:rerun-if-changed={}", glsl_dir.display());
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&glsl_dir)
-        .expect("glsl/ directory")
-        .map(|e| e.unwrap().path())
-        .collect();
+    let mut files: Vec<PathBuf> =
+        std::fs::read_dir(&glsl_dir).expect("glsl/ directory").map(|e| e.unwrap().path()).collect();
     files.sort();
     for f in &files {
         println!("cargo:rerun-if-changed={}", f.display());
@@ -41,18 +39,12 @@ fn main() {
         match compiler.compile_into_spirv(&source, kind, file_name, "main", Some(&options)) {
             Ok(artifact) => {
                 if !artifact.get_warning_messages().is_empty() {
-                    println!(
-                        "cargo:warning={}",
-                        artifact.get_warning_messages().replace('\n', " | ")
-                    );
+                    println!("cargo:warning={}", artifact.get_warning_messages().replace('\n', " | "));
                 }
                 let const_name = file_name.replace('.', "_").to_uppercase();
                 let words = artifact.as_binary();
-                writeln!(
-                    generated,
-                    "/// SPIR-V of `glsl/{file_name}`.\npub static {const_name}: &[u32] = &{words:?};"
-                )
-                .unwrap();
+                writeln!(generated, "/// SPIR-V of `glsl/{file_name}`.\npub static {const_name}: &[u32] = &{words:?};")
+                    .unwrap();
             }
             // glslang reports `file:line: error: ...`; collect all so one build shows every error.
             Err(e) => errors.push(e.to_string()),
@@ -66,10 +58,7 @@ fn main() {
 
 fn compile_options(glsl_dir: &Path, release: bool) -> shaderc::CompileOptions<'static> {
     let mut options = shaderc::CompileOptions::new().expect("shaderc options");
-    options.set_target_env(
-        shaderc::TargetEnv::Vulkan,
-        shaderc::EnvVersion::Vulkan1_2 as u32,
-    );
+    options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
     options.set_target_spirv(shaderc::SpirvVersion::V1_5);
     options.set_warnings_as_errors();
     if release {
@@ -81,10 +70,7 @@ fn compile_options(glsl_dir: &Path, release: bool) -> shaderc::CompileOptions<'s
     options.set_include_callback(move |name, _ty, includer, _depth| {
         let path = dir.join(name);
         std::fs::read_to_string(&path)
-            .map(|content| shaderc::ResolvedInclude {
-                resolved_name: path.display().to_string(),
-                content,
-            })
+            .map(|content| shaderc::ResolvedInclude { resolved_name: path.display().to_string(), content })
             .map_err(|e| format!("{includer}: cannot include {name}: {e}"))
     });
     options

@@ -41,10 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "high" => Preset::High,
         other => return Err(format!("unknown preset {other}").into()),
     };
-    let mut settings = Settings {
-        timestamps: true,
-        ..Settings::preset(preset, 1.0)
-    };
+    let mut settings = Settings { timestamps: true, ..Settings::preset(preset, 1.0) };
     if args.no_temporal {
         settings.temporal_weight = None;
     }
@@ -69,9 +66,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let start = std::time::Instant::now();
             engine.frame(&mut module, 0, camera, (frame > 0).then_some(camera))?;
             let wall = start.elapsed().as_secs_f64() * 1e3;
-            let timings = module
-                .timings(0)?
-                .ok_or("timestamps not available after the frame")?;
+            let timings = module.timings(0)?.ok_or("timestamps not available after the frame")?;
             let f = floor.run(&engine)?;
             if frame >= 3 {
                 total_ms.push(timings.iter().map(|t| t.ms).sum());
@@ -86,8 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let total = median(total_ms);
         // Submission to fence, on the CPU clock: checks the timestamps' total.
         let wall = median(wall_ms);
-        let passes: BTreeMap<String, f64> =
-            pass_ms.into_iter().map(|(k, v)| (k, median(v))).collect();
+        let passes: BTreeMap<String, f64> = pass_ms.into_iter().map(|(k, v)| (k, median(v))).collect();
         let bytes_per_pixel = module.memory_bytes() as f64 / (w as f64 * h as f64);
         println!(
             "{w}x{h}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px",
@@ -108,7 +102,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("device: {device_name}");
     if let Some(path) = args.json {
-        let report = json!({ "device": device_name, "preset": args.preset, "temporal": !args.no_temporal, "sizes": results });
+        let report =
+            json!({ "device": device_name, "preset": args.preset, "temporal": !args.no_temporal, "sizes": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }

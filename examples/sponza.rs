@@ -56,11 +56,7 @@ fn named_view(name: &str) -> Option<(Vec3, Vec3, f32)> {
     match name {
         "atrium" => Some((atrium::ATRIUM_VIEW.0, atrium::ATRIUM_VIEW.1, 1.0)),
         // Crytek Sponza is about 0.2 m per unit: a 1 m radius is 5 units.
-        "crytek" => Some((
-            Vec3::new(-2.0, 12.0, 55.0),
-            Vec3::new(-2.0, 18.0, -40.0),
-            5.0,
-        )),
+        "crytek" => Some((Vec3::new(-2.0, 12.0, 55.0), Vec3::new(-2.0, 18.0, -40.0), 5.0)),
         "dabrovic" => Some((Vec3::new(13.0, 3.0, 0.0), Vec3::new(-10.0, 4.0, 0.0), 1.0)),
         _ => None,
     }
@@ -81,10 +77,7 @@ fn parse_camera(s: &str) -> Result<(Vec3, Vec3), String> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
     let (w, h) = args.size.split_once('x').ok_or("--size must be WxH")?;
-    let extent = vk::Extent2D {
-        width: w.parse()?,
-        height: h.parse()?,
-    };
+    let extent = vk::Extent2D { width: w.parse()?, height: h.parse()? };
     let preset = match args.preset.as_str() {
         "low" => Preset::Low,
         "medium" => Preset::Medium,
@@ -108,15 +101,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         mesh.positions.len()
     );
 
-    let default_view = if args.scene.is_none() {
-        "atrium"
-    } else {
-        "gltf"
-    };
-    let view_name = args
-        .view
-        .clone()
-        .unwrap_or_else(|| default_view.to_string());
+    let default_view = if args.scene.is_none() { "atrium" } else { "gltf" };
+    let view_name = args.view.clone().unwrap_or_else(|| default_view.to_string());
     let (eye, target, view_radius) = if let Some(c) = &args.camera {
         let (e, t) = parse_camera(c)?;
         (e, t, 1.0)
@@ -127,43 +113,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         // Frame the bounds: from outside one corner, looking at the centre.
         let centre = 0.5 * (lo + hi);
-        (
-            centre + (hi - lo) * Vec3::new(0.6, 0.4, 0.9),
-            centre,
-            0.02 * (hi - lo).length(),
-        )
+        (centre + (hi - lo) * Vec3::new(0.6, 0.4, 0.9), centre, 0.02 * (hi - lo).length())
     };
     let radius = args.radius.unwrap_or(view_radius);
-    let settings = Settings {
-        timestamps: true,
-        ..Settings::preset(preset, radius)
-    };
-    let settings = if args.reverse_z {
-        Settings {
-            depth: mssao::DepthConvention::Reverse,
-            ..settings
-        }
-    } else {
-        settings
-    };
+    let settings = Settings { timestamps: true, ..Settings::preset(preset, radius) };
+    let settings =
+        if args.reverse_z { Settings { depth: mssao::DepthConvention::Reverse, ..settings } } else { settings };
 
-    let h = Harness::new(HarnessOptions {
-        validation: args.validate,
-    })?;
+    let h = Harness::new(HarnessOptions { validation: args.validate })?;
     println!("device: {}", h.device_name());
     let gpu_mesh = GpuMesh::new(&h, &mesh)?;
     let mut gbuffer = GBufferPass::new(&h, extent, args.reverse_z)?;
     let mut lit = LitPass::new(&h, extent)?;
-    let ctx = DeviceContext {
-        instance: &h.instance,
-        physical_device: h.physical_device,
-        device: &h.device,
-    };
+    let ctx = DeviceContext { instance: &h.instance, physical_device: h.physical_device, device: &h.device };
     let config = Config {
         extent,
         frames_in_flight: 2,
         depth_format: mssao::harness::raster::DEPTH_FORMAT,
-        normal_format: mssao::harness::raster::NORMAL_FORMAT,
+        normal_format: Some(mssao::harness::raster::NORMAL_FORMAT),
         output_access: ImageAccess::FRAGMENT_SAMPLED,
         settings,
     };
@@ -176,21 +143,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     let aspect = extent.width as f32 / extent.height as f32;
-    let projection = vulkan_projection(
-        60f32.to_radians(),
-        aspect,
-        0.05 * radius.min(1.0),
-        1000.0,
-        args.reverse_z,
-    );
+    let projection = vulkan_projection(60f32.to_radians(), aspect, 0.05 * radius.min(1.0), 1000.0, args.reverse_z);
     let orbit = |frame: usize| {
         let angle = frame as f32 * 0.01;
         let offset = eye - target;
         let rotated = glam::Quat::from_rotation_y(angle) * offset;
-        Camera {
-            view: glam::Mat4::look_at_rh(target + rotated, target, Vec3::Y),
-            projection,
-        }
+        Camera { view: glam::Mat4::look_at_rh(target + rotated, target, Vec3::Y), projection }
     };
     let light = Light {
         direction: Vec3::new(0.3, -1.0, -0.4),
@@ -205,39 +163,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut previous = None;
     // Two timestamps around the G-buffer pass: the engine's own cost, for comparison.
-    let query_info = vk::QueryPoolCreateInfo::default()
-        .query_type(vk::QueryType::TIMESTAMP)
-        .query_count(2);
+    let query_info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2);
     let gbuffer_queries = unsafe { h.device.create_query_pool(&query_info, None) }?;
     let period_ms = f64::from(h.properties.limits.timestamp_period) * 1e-6;
     for frame in 0..args.frames {
         let camera = orbit(frame);
         // The lit pass needs a light in eye space.
-        let eye_light = Light {
-            direction: glam::Mat3::from_mat4(camera.view) * light.direction,
-            ..light
-        };
+        let eye_light = Light { direction: glam::Mat3::from_mat4(camera.view) * light.direction, ..light };
         // The G-buffer goes in its own submission: on lavapipe, rasterisation left pending in
         // the same command buffer is finished inside later compute timestamps and skews them.
         h.one_shot(|cmd| {
             unsafe {
                 h.device.cmd_reset_query_pool(cmd, gbuffer_queries, 0, 2);
-                h.device.cmd_write_timestamp2(
-                    cmd,
-                    vk::PipelineStageFlags2::TOP_OF_PIPE,
-                    gbuffer_queries,
-                    0,
-                );
+                h.device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::TOP_OF_PIPE, gbuffer_queries, 0);
             }
             gbuffer.record(&h.device, cmd, &gpu_mesh, &camera);
-            unsafe {
-                h.device.cmd_write_timestamp2(
-                    cmd,
-                    vk::PipelineStageFlags2::ALL_GRAPHICS,
-                    gbuffer_queries,
-                    1,
-                )
-            };
+            unsafe { h.device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_GRAPHICS, gbuffer_queries, 1) };
         })?;
         let output = h.one_shot(|cmd| -> mssao::Result<()> {
             let output = module.record(cmd, &gbuffer.inputs(0, camera, previous))?;
@@ -256,10 +197,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
             )
         }?;
-        add_timing(
-            "g-buffer (engine)",
-            (stamps[1] - stamps[0]) as f64 * period_ms,
-        );
+        add_timing("g-buffer (engine)", (stamps[1] - stamps[0]) as f64 * period_ms);
         if let Some(t) = module.timings(0)? {
             for pass in t {
                 add_timing(&pass.name, pass.ms);
@@ -267,13 +205,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         if args.frames > 1 {
             let done = (frame + 1) * 30 / args.frames;
-            eprint!(
-                "\r[{}{}] frame {}/{}",
-                "#".repeat(done),
-                " ".repeat(30 - done),
-                frame + 1,
-                args.frames
-            );
+            eprint!("\r[{}{}] frame {}/{}", "#".repeat(done), " ".repeat(30 - done), frame + 1, args.frames);
         }
     }
     if args.frames > 1 {
@@ -290,12 +222,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     output::write_exr_gray(&args.out.join("ao.exr"), extent.width, extent.height, &ao)?;
     output::write_png_gray(&args.out.join("ao.png"), extent.width, extent.height, &ao)?;
     let rgba = h.read_image(&lit.image, 4, lit.image_access())?;
-    output::write_png_rgba(
-        &args.out.join("lit.png"),
-        extent.width,
-        extent.height,
-        &rgba,
-    )?;
+    output::write_png_rgba(&args.out.join("lit.png"), extent.width, extent.height, &rgba)?;
     if args.debug_levels {
         for (i, image) in module.debug_images().level_ao.iter().enumerate() {
             // (max, average, count) in RGBA16F; write the accessibility of the running average.
@@ -305,12 +232,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .map(|t| 1.0 - mssao::reference::f16_to_f32(u16::from_le_bytes([t[2], t[3]])))
                 .collect();
             let name = format!("level-{}.png", i + 1);
-            output::write_png_gray(
-                &args.out.join(&name),
-                image.extent.width,
-                image.extent.height,
-                &average,
-            )?;
+            output::write_png_gray(&args.out.join(&name), image.extent.width, image.extent.height, &average)?;
         }
     }
 
@@ -321,11 +243,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             (k, v[v.len() / 2])
         })
         .collect();
-    let total: f64 = medians
-        .iter()
-        .filter(|(k, _)| !k.starts_with("g-buffer"))
-        .map(|(_, v)| v)
-        .sum();
+    let total: f64 = medians.iter().filter(|(k, _)| !k.starts_with("g-buffer")).map(|(_, v)| v).sum();
     println!("ms per pass (median of {} frames):", args.frames);
     for (name, ms) in &medians {
         println!("  {name:>18}: {ms:8.3}");
@@ -335,14 +253,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "device": h.device_name(), "scene": scene_name, "width": extent.width, "height": extent.height,
         "levels": module.levels().count, "frames": args.frames, "passes_ms": medians.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<String, serde_json::Value>>(), "total_ms": total,
     });
-    std::fs::write(
-        args.out.join("timings.json"),
-        serde_json::to_string_pretty(&json)?,
-    )?;
-    println!(
-        "wrote {}/ao.exr, ao.png, lit.png, timings.json",
-        args.out.display()
-    );
+    std::fs::write(args.out.join("timings.json"), serde_json::to_string_pretty(&json)?)?;
+    println!("wrote {}/ao.exr, ao.png, lit.png, timings.json", args.out.display());
 
     unsafe { h.device.destroy_query_pool(gbuffer_queries, None) };
     module.destroy();

@@ -58,6 +58,22 @@ vec3 safe_normal(vec3 n, vec3 pos) {
     return n * inversesqrt(len2);
 }
 
+// A full-resolution normal from the eye depths of a texel and its four neighbours (0 = sky or
+// outside the image), for engines without a normal image. On each axis it takes the neighbour
+// with the smaller depth difference, so that a silhouette does not bend the normal.
+vec3 normal_from_depths(ivec2 p, float d, float left, float right, float up, float down) {
+    vec4 ray = ray_coefficients(1u);
+    vec3 c = eye_position_at(p, ray, d);
+    bool use_right = right != 0.0 && (left == 0.0 || abs(right - d) < abs(d - left));
+    bool use_down = down != 0.0 && (up == 0.0 || abs(down - d) < abs(d - up));
+    vec3 dx = use_right ? eye_position_at(p + ivec2(1, 0), ray, right) - c
+            : (left != 0.0 ? c - eye_position_at(p - ivec2(1, 0), ray, left) : vec3(0.0));
+    vec3 dy = use_down ? eye_position_at(p + ivec2(0, 1), ray, down) - c
+            : (up != 0.0 ? c - eye_position_at(p - ivec2(0, 1), ray, up) : vec3(0.0));
+    vec3 n = cross(dx, dy);
+    return safe_normal(dot(n, c) > 0.0 ? -n : n, c);
+}
+
 // Octahedral encoding of a unit normal into two snorm16 values.
 vec2 oct_wrap(vec2 v) {
     return (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0);

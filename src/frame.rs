@@ -37,8 +37,9 @@ pub struct FrameInputs {
     pub frame_index: usize,
     /// The depth buffer.
     pub depth: InputImage,
-    /// The normal buffer.
-    pub normal: InputImage,
+    /// The normal buffer; `None` when the engine has none: the module then reconstructs
+    /// normals from depth (the module must have been created with `normal_format: None`).
+    pub normal: Option<InputImage>,
     /// This frame's camera.
     pub camera: Camera,
     /// Last frame's camera; `None` discards the history (a camera cut).
@@ -71,12 +72,12 @@ impl Projection {
                 "the projection must be a finite right-handed perspective matrix (P[2][3] = -1, P[3][3] = 0)".into(),
             ));
         }
-        Ok(Self {
-            scale_offset: [c[0][0], c[1][1], c[2][0], c[2][1]],
-            depth: [c[2][2], c[3][2]],
-        })
+        Ok(Self { scale_offset: [c[0][0], c[1][1], c[2][0], c[2][1]], depth: [c[2][2], c[3][2]] })
     }
 }
+
+/// `flags[0]` when there is no normal image: normals are reconstructed from depth.
+pub const NORMALS_FROM_DEPTH: u32 = 2;
 
 /// Mirrors `uniform Frame` of `glsl/common.glsl` (std140: vec4 and mat4 members only).
 #[repr(C)]
@@ -98,7 +99,7 @@ pub struct FrameConstants {
     pub reproject: [[f32; 4]; 4],
     /// Normal space to eye space (upper 3x3 used).
     pub normal_to_view: [[f32; 4]; 4],
-    /// Normal encoding (0 signed, 1 unorm), apron, level count, history read index.
+    /// Normal encoding (0 signed, 1 unorm, 2 from depth), apron, level count, history read index.
     pub flags: [u32; 4],
 }
 
@@ -133,10 +134,11 @@ impl FrameConstants {
                 Mat4::from_mat3(r)
             }
         };
-        let unorm = matches!(
-            inputs.normal.format,
-            vk::Format::A2B10G10R10_UNORM_PACK32 | vk::Format::R8G8B8A8_UNORM
-        );
+        let normal_encoding = match inputs.normal.map(|n| n.format) {
+            None => NORMALS_FROM_DEPTH,
+            Some(vk::Format::A2B10G10R10_UNORM_PACK32 | vk::Format::R8G8B8A8_UNORM) => 1,
+            Some(_) => 0,
+        };
         Ok(Self {
             proj: projection.scale_offset,
             depth_params: [projection.depth[0], projection.depth[1], sky, 0.0],
@@ -157,15 +159,11 @@ impl FrameConstants {
                 settings.temporal_weight.unwrap_or(0.0),
                 if temporal_on { 1.0 } else { 0.0 },
                 settings.temporal_depth_tolerance,
-                if settings.output == OutputValue::Accessibility {
-                    1.0
-                } else {
-                    0.0
-                },
+                if settings.output == OutputValue::Accessibility { 1.0 } else { 0.0 },
             ],
             reproject: reproject.to_cols_array_2d(),
             normal_to_view: normal_to_view.to_cols_array_2d(),
-            flags: [u32::from(unorm), settings.apron(), levels, history_read],
+            flags: [normal_encoding, settings.apron(), levels, history_read],
         })
     }
 
@@ -188,11 +186,7 @@ impl FrameConstants {
         let u = (p[0] as f32 + 0.5) * scale as f32 * self.extent[2];
         let v = (p[1] as f32 + 0.5) * scale as f32 * self.extent[3];
         let (nx, ny) = (u * 2.0 - 1.0, v * 2.0 - 1.0);
-        Vec3::new(
-            d * (nx + self.proj[2]) / self.proj[0],
-            d * (ny + self.proj[3]) / self.proj[1],
-            -d,
-        )
+        Vec3::new(d * (nx + self.proj[2]) / self.proj[0], d * (ny + self.proj[3]) / self.proj[1], -d)
     }
 }
 

@@ -31,8 +31,7 @@ impl ImageAccess {
     pub const COMPUTE_STORAGE: Self = Self {
         stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
         access: vk::AccessFlags2::from_raw(
-            vk::AccessFlags2::SHADER_STORAGE_READ.as_raw()
-                | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw(),
+            vk::AccessFlags2::SHADER_STORAGE_READ.as_raw() | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw(),
         ),
         layout: vk::ImageLayout::GENERAL,
     };
@@ -76,8 +75,7 @@ impl ImageAccess {
     pub const COLOR_ATTACHMENT: Self = Self {
         stage: vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
         access: vk::AccessFlags2::from_raw(
-            vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw()
-                | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw(),
+            vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw() | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw(),
         ),
         layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
     };
@@ -104,11 +102,7 @@ pub fn image_barrier(
 }
 
 /// Records one `vkCmdPipelineBarrier2` with the given image barriers (nothing if empty).
-pub fn cmd_barriers(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    barriers: &[vk::ImageMemoryBarrier2],
-) {
+pub fn cmd_barriers(device: &ash::Device, cmd: vk::CommandBuffer, barriers: &[vk::ImageMemoryBarrier2]) {
     if barriers.is_empty() {
         return;
     }
@@ -132,12 +126,8 @@ pub(crate) fn memory_type(
     type_bits: u32,
     flags: vk::MemoryPropertyFlags,
 ) -> Option<u32> {
-    (0..props.memory_type_count).find(|&i| {
-        type_bits & (1 << i) != 0
-            && props.memory_types[i as usize]
-                .property_flags
-                .contains(flags)
-    })
+    (0..props.memory_type_count)
+        .find(|&i| type_bits & (1 << i) != 0 && props.memory_types[i as usize].property_flags.contains(flags))
 }
 
 /// A 2D image with its own device-local memory and a view of the whole image.
@@ -170,11 +160,7 @@ impl GpuImage {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
-            .extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
-                depth: 1,
-            })
+            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
             .mip_levels(1)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
@@ -183,27 +169,18 @@ impl GpuImage {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         let image = unsafe { device.create_image(&info, None) }.vk("vkCreateImage")?;
         let requirements = unsafe { device.get_image_memory_requirements(image) };
-        let Some(type_index) = memory_type(
-            memory_props,
-            requirements.memory_type_bits,
-            vk::MemoryPropertyFlags::DEVICE_LOCAL,
-        ) else {
+        let Some(type_index) =
+            memory_type(memory_props, requirements.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL)
+        else {
             unsafe { device.destroy_image(image, None) };
-            return Err(crate::Error::MissingFeature(
-                "a device-local memory type for images",
-            ));
+            return Err(crate::Error::MissingFeature("a device-local memory type for images"));
         };
-        let alloc = vk::MemoryAllocateInfo::default()
-            .allocation_size(requirements.size)
-            .memory_type_index(type_index);
+        let alloc = vk::MemoryAllocateInfo::default().allocation_size(requirements.size).memory_type_index(type_index);
         let memory = match unsafe { device.allocate_memory(&alloc, None) } {
             Ok(m) => m,
             Err(result) => {
                 unsafe { device.destroy_image(image, None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkAllocateMemory",
-                    result,
-                });
+                return Err(crate::Error::Vulkan { call: "vkAllocateMemory", result });
             }
         };
         let view_info = vk::ImageViewCreateInfo::default()
@@ -214,23 +191,13 @@ impl GpuImage {
         let view = unsafe { device.bind_image_memory(image, memory, 0) }
             .and_then(|()| unsafe { device.create_image_view(&view_info, None) });
         match view {
-            Ok(view) => Ok(Self {
-                image,
-                view,
-                memory,
-                format,
-                extent,
-                bytes: requirements.size,
-            }),
+            Ok(view) => Ok(Self { image, view, memory, format, extent, bytes: requirements.size }),
             Err(result) => {
                 unsafe {
                     device.destroy_image(image, None);
                     device.free_memory(memory, None);
                 }
-                Err(crate::Error::Vulkan {
-                    call: "vkBindImageMemory/vkCreateImageView",
-                    result,
-                })
+                Err(crate::Error::Vulkan { call: "vkBindImageMemory/vkCreateImageView", result })
             }
         }
     }
@@ -248,9 +215,7 @@ impl GpuImage {
 /// The aspect a view of `format` covers.
 pub fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
     match format {
-        vk::Format::D32_SFLOAT | vk::Format::D16_UNORM | vk::Format::X8_D24_UNORM_PACK32 => {
-            vk::ImageAspectFlags::DEPTH
-        }
+        vk::Format::D32_SFLOAT | vk::Format::D16_UNORM | vk::Format::X8_D24_UNORM_PACK32 => vk::ImageAspectFlags::DEPTH,
         _ => vk::ImageAspectFlags::COLOR,
     }
 }
@@ -301,11 +266,7 @@ impl ComputePipeline {
             )
         }
         .vk("vkCreateDescriptorSetLayout")?;
-        let ranges = [vk::PushConstantRange {
-            stage_flags: vk::ShaderStageFlags::COMPUTE,
-            offset: 0,
-            size: push_size,
-        }];
+        let ranges = [vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::COMPUTE, offset: 0, size: push_size }];
         let set_layouts = [set_layout];
         let mut layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
         if push_size > 0 {
@@ -315,20 +276,12 @@ impl ComputePipeline {
             Ok(l) => l,
             Err(result) => {
                 unsafe { device.destroy_descriptor_set_layout(set_layout, None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkCreatePipelineLayout",
-                    result,
-                });
+                return Err(crate::Error::Vulkan { call: "vkCreatePipelineLayout", result });
             }
         };
         let pipeline = create_compute_pipeline(device, spirv, layout);
         match pipeline {
-            Ok(pipeline) => Ok(Self {
-                pipeline,
-                layout,
-                set_layout,
-                push_size,
-            }),
+            Ok(pipeline) => Ok(Self { pipeline, layout, set_layout, push_size }),
             Err(e) => {
                 unsafe {
                     device.destroy_pipeline_layout(layout, None);
@@ -353,23 +306,11 @@ impl ComputePipeline {
         debug_assert_eq!(push.len() as u32, self.push_size);
         unsafe {
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
-            device.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::COMPUTE,
-                self.layout,
-                0,
-                &[set],
-                &[],
-            );
+            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &[set], &[]);
             if !push.is_empty() {
                 device.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
             }
-            device.cmd_dispatch(
-                cmd,
-                extent.width.div_ceil(group),
-                extent.height.div_ceil(group),
-                1,
-            );
+            device.cmd_dispatch(cmd, extent.width.div_ceil(group), extent.height.div_ceil(group), 1);
         }
     }
 
@@ -383,31 +324,15 @@ impl ComputePipeline {
     }
 }
 
-fn create_compute_pipeline(
-    device: &ash::Device,
-    spirv: &[u32],
-    layout: vk::PipelineLayout,
-) -> Result<vk::Pipeline> {
-    let module = unsafe {
-        device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(spirv), None)
-    }
-    .vk("vkCreateShaderModule")?;
-    let stage = vk::PipelineShaderStageCreateInfo::default()
-        .stage(vk::ShaderStageFlags::COMPUTE)
-        .module(module)
-        .name(c"main");
-    let info = vk::ComputePipelineCreateInfo::default()
-        .stage(stage)
-        .layout(layout);
-    let result =
-        unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) };
+fn create_compute_pipeline(device: &ash::Device, spirv: &[u32], layout: vk::PipelineLayout) -> Result<vk::Pipeline> {
+    let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(spirv), None) }
+        .vk("vkCreateShaderModule")?;
+    let stage =
+        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(module).name(c"main");
+    let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout);
+    let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) };
     unsafe { device.destroy_shader_module(module, None) };
-    result
-        .map(|p| p[0])
-        .map_err(|(_, result)| crate::Error::Vulkan {
-            call: "vkCreateComputePipelines",
-            result,
-        })
+    result.map(|p| p[0]).map_err(|(_, result)| crate::Error::Vulkan { call: "vkCreateComputePipelines", result })
 }
 
 /// Views a plain-old-data push-constant struct as bytes. `T` must be `#[repr(C)]` with only
@@ -415,9 +340,7 @@ fn create_compute_pipeline(
 pub fn as_bytes<T: Copy>(value: &T) -> &[u8] {
     // SAFETY: T is a #[repr(C)] struct of f32/u32/i32 fields without padding (checked by the
     // callers' size assertions); reading it as bytes is defined.
-    unsafe {
-        std::slice::from_raw_parts((value as *const T).cast::<u8>(), std::mem::size_of::<T>())
-    }
+    unsafe { std::slice::from_raw_parts((value as *const T).cast::<u8>(), std::mem::size_of::<T>()) }
 }
 
 /// One image descriptor to write: `binding[array_element]` of a set.
@@ -436,20 +359,10 @@ pub struct ImageDescriptor {
 }
 
 /// Writes image descriptors into `set` in one `vkUpdateDescriptorSets` call.
-pub fn write_image_descriptors(
-    device: &ash::Device,
-    set: vk::DescriptorSet,
-    descriptors: &[ImageDescriptor],
-) {
+pub fn write_image_descriptors(device: &ash::Device, set: vk::DescriptorSet, descriptors: &[ImageDescriptor]) {
     let infos: Vec<[vk::DescriptorImageInfo; 1]> = descriptors
         .iter()
-        .map(|d| {
-            [vk::DescriptorImageInfo {
-                sampler: vk::Sampler::null(),
-                image_view: d.view,
-                image_layout: d.layout,
-            }]
-        })
+        .map(|d| [vk::DescriptorImageInfo { sampler: vk::Sampler::null(), image_view: d.view, image_layout: d.layout }])
         .collect();
     let writes: Vec<_> = descriptors
         .iter()
@@ -475,14 +388,9 @@ pub fn create_descriptor_pool(
     let sizes: Vec<_> = per_type
         .iter()
         .filter(|(_, n)| *n > 0)
-        .map(|&(ty, descriptor_count)| vk::DescriptorPoolSize {
-            ty,
-            descriptor_count,
-        })
+        .map(|&(ty, descriptor_count)| vk::DescriptorPoolSize { ty, descriptor_count })
         .collect();
-    let info = vk::DescriptorPoolCreateInfo::default()
-        .max_sets(max_sets)
-        .pool_sizes(&sizes);
+    let info = vk::DescriptorPoolCreateInfo::default().max_sets(max_sets).pool_sizes(&sizes);
     unsafe { device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")
 }
 
@@ -493,12 +401,8 @@ pub fn allocate_set(
     layout: vk::DescriptorSetLayout,
 ) -> Result<vk::DescriptorSet> {
     let layouts = [layout];
-    let info = vk::DescriptorSetAllocateInfo::default()
-        .descriptor_pool(pool)
-        .set_layouts(&layouts);
-    unsafe { device.allocate_descriptor_sets(&info) }
-        .map(|s| s[0])
-        .vk("vkAllocateDescriptorSets")
+    let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(pool).set_layouts(&layouts);
+    unsafe { device.allocate_descriptor_sets(&info) }.map(|s| s[0]).vk("vkAllocateDescriptorSets")
 }
 
 /// Writes a uniform-buffer descriptor (`range` bytes at `offset`) into `binding` of `set`.
@@ -510,11 +414,7 @@ pub fn write_uniform_descriptor(
     offset: u64,
     range: u64,
 ) {
-    let info = [vk::DescriptorBufferInfo {
-        buffer,
-        offset,
-        range,
-    }];
+    let info = [vk::DescriptorBufferInfo { buffer, offset, range }];
     let write = vk::WriteDescriptorSet::default()
         .dst_set(set)
         .dst_binding(binding)
@@ -524,12 +424,7 @@ pub fn write_uniform_descriptor(
 }
 
 /// A global memory barrier: everything `from` wrote is visible to `to`.
-pub fn cmd_memory_barrier(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    from: ImageAccess,
-    to: ImageAccess,
-) {
+pub fn cmd_memory_barrier(device: &ash::Device, cmd: vk::CommandBuffer, from: ImageAccess, to: ImageAccess) {
     let barrier = vk::MemoryBarrier2::default()
         .src_stage_mask(from.stage)
         .src_access_mask(from.access)

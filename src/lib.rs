@@ -20,13 +20,13 @@
 //!     extent: vk::Extent2D { width: 1920, height: 1080 },
 //!     frames_in_flight: 2,
 //!     depth_format: vk::Format::D32_SFLOAT,
-//!     normal_format: vk::Format::A2B10G10R10_UNORM_PACK32,
+//!     normal_format: Some(vk::Format::A2B10G10R10_UNORM_PACK32),
 //!     output_access: ImageAccess::FRAGMENT_SAMPLED, // how the engine will read the AO
 //!     settings: Settings { radius: 0.5, ..Settings::default() },
 //! })?;
 //!
 //! // Each frame, after the G-buffer pass, in the engine's command buffer:
-//! let output = ao.record(cmd, &FrameInputs { frame_index, depth, normal, camera, previous_camera: previous })?;
+//! let output = ao.record(cmd, &FrameInputs { frame_index, depth, normal: Some(normal), camera, previous_camera: previous })?;
 //! // `output.view` is R16_SFLOAT accessibility, in `output.access` (here: fragment-sampled,
 //! // SHADER_READ_ONLY_OPTIMAL). Sample it in the lighting pass; no further barrier is needed.
 //!
@@ -76,12 +76,10 @@ pub use error::{Error, Result};
 pub use frame::{Camera, FrameInputs, InputImage};
 pub use gpu::ImageAccess;
 pub use mssao::{
-    Config, DebugImages, DeviceContext, Mssao, Output, PassTiming, CHAIN_FORMAT, DEPTH_FORMATS,
-    HISTORY_FORMAT, LEVEL_AO_FORMAT, NORMAL_FORMATS, OUTPUT_FORMAT,
+    Config, DebugImages, DeviceContext, Mssao, Output, PassTiming, CHAIN_FORMAT, DEPTH_FORMATS, HISTORY_FORMAT,
+    LEVEL_AO_FORMAT, NORMAL_FORMATS, OUTPUT_FORMAT,
 };
-pub use settings::{
-    DepthConvention, LevelChoice, Levels, NormalSpace, OutputValue, Preset, Settings,
-};
+pub use settings::{DepthConvention, LevelChoice, Levels, NormalSpace, OutputValue, Preset, Settings};
 
 /// SPIR-V of every shader under `glsl/`, compiled by `build.rs`.
 pub mod shaders {

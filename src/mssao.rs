@@ -29,11 +29,8 @@ pub const LEVEL_AO_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 pub const HISTORY_FORMAT: vk::Format = vk::Format::R32_UINT;
 
 /// Depth formats the module samples.
-pub const DEPTH_FORMATS: &[vk::Format] = &[
-    vk::Format::D32_SFLOAT,
-    vk::Format::D16_UNORM,
-    vk::Format::X8_D24_UNORM_PACK32,
-];
+pub const DEPTH_FORMATS: &[vk::Format] =
+    &[vk::Format::D32_SFLOAT, vk::Format::D16_UNORM, vk::Format::X8_D24_UNORM_PACK32];
 /// Normal formats the module decodes: float and snorm as they are, unorm as `n * 2 - 1`.
 pub const NORMAL_FORMATS: &[vk::Format] = &[
     vk::Format::R16G16B16A16_SFLOAT,
@@ -64,8 +61,9 @@ pub struct Config {
     pub frames_in_flight: u32,
     /// Format of the engine's depth image (one of [`DEPTH_FORMATS`]).
     pub depth_format: vk::Format,
-    /// Format of the engine's normal image (one of [`NORMAL_FORMATS`]).
-    pub normal_format: vk::Format,
+    /// Format of the engine's normal image (one of [`NORMAL_FORMATS`]); `None` when the engine
+    /// has no normals and the module reconstructs them from depth.
+    pub normal_format: Option<vk::Format>,
     /// How the engine reads the output after `record`: the module leaves it in this state and
     /// waits for these accesses before writing it again.
     pub output_access: ImageAccess,
@@ -115,11 +113,7 @@ struct ExtentImages {
 
 impl ExtentImages {
     fn all(&self) -> impl Iterator<Item = &GpuImage> {
-        self.chain
-            .iter()
-            .chain(&self.level_ao)
-            .chain(&self.history)
-            .chain(&self.output)
+        self.chain.iter().chain(&self.level_ao).chain(&self.history).chain(&self.output)
     }
 }
 
@@ -178,24 +172,11 @@ impl Mssao {
             });
         }
         check_device(ctx, config)?;
-        let props = unsafe {
-            ctx.instance
-                .get_physical_device_properties(ctx.physical_device)
-        };
+        let props = unsafe { ctx.instance.get_physical_device_properties(ctx.physical_device) };
         check_extent(config.extent, &props.limits)?;
-        let memory_properties = unsafe {
-            ctx.instance
-                .get_physical_device_memory_properties(ctx.physical_device)
-        };
-        let levels = config
-            .settings
-            .choose_levels(config.extent.width, config.extent.height);
-        log::info!(
-            "mssao: {}x{}, {}",
-            config.extent.width,
-            config.extent.height,
-            levels.reason
-        );
+        let memory_properties = unsafe { ctx.instance.get_physical_device_memory_properties(ctx.physical_device) };
+        let levels = config.settings.choose_levels(config.extent.width, config.extent.height);
+        log::info!("mssao: {}x{}, {}", config.extent.width, config.extent.height, levels.reason);
         let align = props.limits.min_uniform_buffer_offset_alignment.max(1);
         let mut module = Self {
             device: ctx.device.clone(),
@@ -213,12 +194,7 @@ impl Mssao {
             uniform_stride: (std::mem::size_of::<FrameConstants>() as u64).div_ceil(align) * align,
             dummy_chain: None,
             dummy_ao: None,
-            images: ExtentImages {
-                chain: Vec::new(),
-                level_ao: Vec::new(),
-                history: Vec::new(),
-                output: None,
-            },
+            images: ExtentImages { chain: Vec::new(), level_ao: Vec::new(), history: Vec::new(), output: None },
             pool: vk::DescriptorPool::null(),
             slots: Vec::new(),
             queries: vk::QueryPool::null(),
@@ -227,10 +203,7 @@ impl Mssao {
             history_read: 0,
             history_valid: false,
         };
-        match module
-            .create_persistent()
-            .and_then(|()| module.create_extent_resources())
-        {
+        match module.create_persistent().and_then(|()| module.create_extent_resources()) {
             Ok(()) => Ok(module),
             Err(e) => {
                 module.destroy_all();
@@ -256,12 +229,7 @@ impl Mssao {
 
     /// Bytes of device memory the module's images hold (chain, per-level AO, history, output).
     pub fn memory_bytes(&self) -> u64 {
-        self.images
-            .all()
-            .chain(&self.dummy_chain)
-            .chain(&self.dummy_ao)
-            .map(|i| i.bytes)
-            .sum()
+        self.images.all().chain(&self.dummy_chain).chain(&self.dummy_ao).map(|i| i.bytes).sum()
     }
 
     /// The module's intermediate images after the last `record`, for debug views and tests.
@@ -309,12 +277,7 @@ impl Mssao {
         self.levels = levels;
         self.history_valid = false;
         if rebuild {
-            log::info!(
-                "mssao: rebuilding for {}x{}, {}",
-                extent.width,
-                extent.height,
-                self.levels.reason
-            );
+            log::info!("mssao: rebuilding for {}x{}, {}", extent.width, extent.height, self.levels.reason);
             self.destroy_extent_resources();
             if let Err(e) = self.create_extent_resources() {
                 // Leave the module empty but destroyable; record refuses until a good resize.
@@ -333,14 +296,8 @@ impl Mssao {
         self.check_inputs(inputs)?;
         let extent = self.config.extent;
         let levels = self.levels.count;
-        let constants = FrameConstants::new(
-            &self.config.settings,
-            extent,
-            levels,
-            inputs,
-            self.history_valid,
-            self.history_read,
-        )?;
+        let constants =
+            FrameConstants::new(&self.config.settings, extent, levels, inputs, self.history_valid, self.history_read)?;
         let slot_index = inputs.frame_index;
         self.write_constants(slot_index, &constants);
         self.bind_inputs(slot_index, inputs);
@@ -355,9 +312,7 @@ impl Mssao {
             }
         };
         if timestamps {
-            unsafe {
-                device.cmd_reset_query_pool(cmd, self.queries, query_base, self.queries_per_slot())
-            };
+            unsafe { device.cmd_reset_query_pool(cmd, self.queries, query_base, self.queries_per_slot()) };
         }
 
         self.record_entry_barriers(cmd, inputs);
@@ -370,8 +325,7 @@ impl Mssao {
             self.coarse.as_ref().expect("created"),
             self.finest.as_ref().expect("created"),
         );
-        let between_passes =
-            || gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, COMPUTE_READ);
+        let between_passes = || gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, COMPUTE_READ);
         for level in 1..levels as usize {
             let push = LevelPush {
                 dst_extent: [extents[level].0, extents[level].1],
@@ -425,14 +379,7 @@ impl Mssao {
             coarser: u32::from(levels > 1),
             pad: 0,
         };
-        finest_pipeline.dispatch(
-            device,
-            cmd,
-            slot.finest,
-            gpu::as_bytes(&push),
-            extent,
-            finest_level::GROUP,
-        );
+        finest_pipeline.dispatch(device, cmd, slot.finest, gpu::as_bytes(&push), extent, finest_level::GROUP);
         stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
 
         let output = self.images.output.as_ref().expect("created");
@@ -446,11 +393,7 @@ impl Mssao {
                 self.config.output_access,
             )],
         );
-        let result = Output {
-            image: output.image,
-            view: output.view,
-            access: self.config.output_access,
-        };
+        let result = Output { image: output.image, view: output.view, access: self.config.output_access };
         self.slots[slot_index].timestamps_written = timestamps;
         self.output_handed_out = true;
         self.images_fresh = false;
@@ -463,9 +406,7 @@ impl Mssao {
     /// on and that frame has finished; `None` otherwise. Never waits.
     pub fn timings(&self, frame_index: usize) -> Result<Option<Vec<PassTiming>>> {
         let Some(slot) = self.slots.get(frame_index) else {
-            return Err(Error::InvalidInput(format!(
-                "frame index {frame_index} >= frames in flight"
-            )));
+            return Err(Error::InvalidInput(format!("frame index {frame_index} >= frames in flight")));
         };
         if !slot.timestamps_written {
             return Ok(None);
@@ -474,21 +415,11 @@ impl Mssao {
         let mut stamps = vec![0u64; n];
         let first = frame_index as u32 * n as u32;
         match unsafe {
-            self.device.get_query_pool_results(
-                self.queries,
-                first,
-                &mut stamps,
-                vk::QueryResultFlags::TYPE_64,
-            )
+            self.device.get_query_pool_results(self.queries, first, &mut stamps, vk::QueryResultFlags::TYPE_64)
         } {
             Ok(()) => {}
             Err(vk::Result::NOT_READY) => return Ok(None),
-            Err(result) => {
-                return Err(Error::Vulkan {
-                    call: "vkGetQueryPoolResults",
-                    result,
-                })
-            }
+            Err(result) => return Err(Error::Vulkan { call: "vkGetQueryPoolResults", result }),
         }
         let levels = self.levels.count as usize;
         let names = (1..levels)
@@ -525,22 +456,16 @@ impl Mssao {
             )));
         }
         if self.images.output.is_none() {
-            return Err(Error::InvalidInput(
-                "the module has no images: the last resize failed".into(),
-            ));
+            return Err(Error::InvalidInput("the module has no images: the last resize failed".into()));
         }
-        if inputs.depth.format != self.config.depth_format
-            || inputs.normal.format != self.config.normal_format
-        {
+        let normal_format = inputs.normal.map(|n| n.format);
+        if inputs.depth.format != self.config.depth_format || normal_format != self.config.normal_format {
             return Err(Error::InvalidInput(format!(
                 "input formats {:?}/{:?} differ from the configured {:?}/{:?}",
-                inputs.depth.format,
-                inputs.normal.format,
-                self.config.depth_format,
-                self.config.normal_format
+                inputs.depth.format, normal_format, self.config.depth_format, self.config.normal_format
             )));
         }
-        if inputs.depth.view == vk::ImageView::null() || inputs.normal.view == vk::ImageView::null()
+        if inputs.depth.view == vk::ImageView::null() || inputs.normal.is_some_and(|n| n.view == vk::ImageView::null())
         {
             return Err(Error::InvalidInput("null input image view".into()));
         }
@@ -561,7 +486,9 @@ impl Mssao {
     }
 
     fn bind_inputs(&mut self, slot_index: usize, inputs: &FrameInputs) {
-        let views = (inputs.depth.view, inputs.normal.view);
+        // Without normals the depth view fills the normal binding: the shaders declare it, so
+        // it must be valid, and they do not read it (they reconstruct normals from depth).
+        let views = (inputs.depth.view, inputs.normal.map_or(inputs.depth.view, |n| n.view));
         let slot = &mut self.slots[slot_index];
         if slot.bound_inputs == Some(views) {
             return;
@@ -576,63 +503,35 @@ impl Mssao {
 
     fn record_entry_barriers(&self, cmd: vk::CommandBuffer, inputs: &FrameInputs) {
         let color = vk::ImageAspectFlags::COLOR;
-        let mut barriers = vec![
-            gpu::image_barrier(
-                inputs.depth.image,
-                gpu::aspect_of(inputs.depth.format),
-                inputs.depth.last_access,
-                ImageAccess::COMPUTE_SAMPLED,
-            ),
-            gpu::image_barrier(
-                inputs.normal.image,
-                color,
-                inputs.normal.last_access,
-                ImageAccess::COMPUTE_SAMPLED,
-            ),
-        ];
+        let mut barriers = vec![gpu::image_barrier(
+            inputs.depth.image,
+            gpu::aspect_of(inputs.depth.format),
+            inputs.depth.last_access,
+            ImageAccess::COMPUTE_SAMPLED,
+        )];
+        if let Some(normal) = inputs.normal {
+            barriers.push(gpu::image_barrier(normal.image, color, normal.last_access, ImageAccess::COMPUTE_SAMPLED));
+        }
         let output = self.images.output.as_ref().expect("created");
         // The output's old contents are never read: discard them, but only after the engine's
         // reads of the last frame's output are done.
         let engine_reads = if self.output_handed_out && !self.images_fresh {
-            ImageAccess {
-                layout: vk::ImageLayout::UNDEFINED,
-                ..self.config.output_access
-            }
+            ImageAccess { layout: vk::ImageLayout::UNDEFINED, ..self.config.output_access }
         } else {
             FRESH
         };
-        barriers.push(gpu::image_barrier(
-            output.image,
-            color,
-            engine_reads,
-            ImageAccess::COMPUTE_STORAGE,
-        ));
+        barriers.push(gpu::image_barrier(output.image, color, engine_reads, ImageAccess::COMPUTE_STORAGE));
         if self.images_fresh {
-            let fresh = self
-                .images
-                .chain
-                .iter()
-                .chain(&self.images.level_ao)
-                .chain(&self.images.history);
+            let fresh = self.images.chain.iter().chain(&self.images.level_ao).chain(&self.images.history);
             let dummies = self.dummy_chain.iter().chain(&self.dummy_ao);
             for image in fresh.chain(dummies) {
-                barriers.push(gpu::image_barrier(
-                    image.image,
-                    color,
-                    FRESH,
-                    ImageAccess::COMPUTE_STORAGE,
-                ));
+                barriers.push(gpu::image_barrier(image.image, color, FRESH, ImageAccess::COMPUTE_STORAGE));
             }
         }
         gpu::cmd_barriers(&self.device, cmd, &barriers);
         if !self.images_fresh {
             // Last frame's passes read and wrote the module's images: order this frame after.
-            gpu::cmd_memory_barrier(
-                &self.device,
-                cmd,
-                ImageAccess::COMPUTE_STORAGE,
-                ImageAccess::COMPUTE_STORAGE,
-            );
+            gpu::cmd_memory_barrier(&self.device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);
         }
     }
 
@@ -645,56 +544,33 @@ impl Mssao {
             .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE);
-        self.sampler =
-            unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
+        self.sampler = unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
         self.downsample = Some(downsample::pipeline(device, self.sampler)?);
         self.coarse = Some(coarse_level::pipeline(device)?);
         self.finest = Some(finest_level::pipeline(device, self.sampler)?);
 
         let size = self.uniform_stride * u64::from(self.config.frames_in_flight);
-        let info = vk::BufferCreateInfo::default()
-            .size(size)
-            .usage(vk::BufferUsageFlags::UNIFORM_BUFFER);
+        let info = vk::BufferCreateInfo::default().size(size).usage(vk::BufferUsageFlags::UNIFORM_BUFFER);
         self.uniforms = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         let req = unsafe { device.get_buffer_memory_requirements(self.uniforms) };
         let host = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
         let type_index = gpu::memory_type(&self.memory_properties, req.memory_type_bits, host)
-            .ok_or(Error::MissingFeature(
-                "a host-visible coherent memory type for uniforms",
-            ))?;
-        let alloc = vk::MemoryAllocateInfo::default()
-            .allocation_size(req.size)
-            .memory_type_index(type_index);
-        self.uniform_memory =
-            unsafe { device.allocate_memory(&alloc, None) }.vk("vkAllocateMemory")?;
-        unsafe { device.bind_buffer_memory(self.uniforms, self.uniform_memory, 0) }
-            .vk("vkBindBufferMemory")?;
-        self.uniform_mapped = unsafe {
-            device.map_memory(
-                self.uniform_memory,
-                0,
-                vk::WHOLE_SIZE,
-                vk::MemoryMapFlags::empty(),
-            )
-        }
-        .vk("vkMapMemory")?
-        .cast();
+            .ok_or(Error::MissingFeature("a host-visible coherent memory type for uniforms"))?;
+        let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(type_index);
+        self.uniform_memory = unsafe { device.allocate_memory(&alloc, None) }.vk("vkAllocateMemory")?;
+        unsafe { device.bind_buffer_memory(self.uniforms, self.uniform_memory, 0) }.vk("vkBindBufferMemory")?;
+        self.uniform_mapped =
+            unsafe { device.map_memory(self.uniform_memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()) }
+                .vk("vkMapMemory")?
+                .cast();
 
-        let one = vk::Extent2D {
-            width: 1,
-            height: 1,
-        };
+        let one = vk::Extent2D { width: 1, height: 1 };
         self.dummy_chain = Some(self.image(CHAIN_FORMAT, one, vk::ImageUsageFlags::empty())?);
         self.dummy_ao = Some(self.image(LEVEL_AO_FORMAT, one, vk::ImageUsageFlags::empty())?);
         Ok(())
     }
 
-    fn image(
-        &self,
-        format: vk::Format,
-        extent: vk::Extent2D,
-        extra: vk::ImageUsageFlags,
-    ) -> Result<GpuImage> {
+    fn image(&self, format: vk::Format, extent: vk::Extent2D, extra: vk::ImageUsageFlags) -> Result<GpuImage> {
         let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC | extra;
         GpuImage::new(&self.device, &self.memory_properties, format, extent, usage)
     }
@@ -714,8 +590,7 @@ impl Mssao {
             let history = self.image(HISTORY_FORMAT, extent, vk::ImageUsageFlags::empty())?;
             self.images.history.push(history);
         }
-        self.images.output =
-            Some(self.image(OUTPUT_FORMAT, extent, vk::ImageUsageFlags::SAMPLED)?);
+        self.images.output = Some(self.image(OUTPUT_FORMAT, extent, vk::ImageUsageFlags::SAMPLED)?);
 
         let frames = self.config.frames_in_flight;
         let coarse_sets = levels - 1;
@@ -726,17 +601,13 @@ impl Mssao {
             &[
                 (vk::DescriptorType::UNIFORM_BUFFER, frames * sets_per_slot),
                 (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, frames * 4),
-                (
-                    vk::DescriptorType::STORAGE_IMAGE,
-                    frames * (2 * coarse_sets + 4 * coarse_sets + 5),
-                ),
+                (vk::DescriptorType::STORAGE_IMAGE, frames * (2 * coarse_sets + 4 * coarse_sets + 5)),
             ],
         )?;
         let query_info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(frames * self.queries_per_slot());
-        self.queries =
-            unsafe { self.device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
+        self.queries = unsafe { self.device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
         for slot in 0..frames {
             let frame_slot = self.create_slot(slot as u64)?;
             self.slots.push(frame_slot);
@@ -751,24 +622,10 @@ impl Mssao {
     fn create_slot(&self, slot: u64) -> Result<FrameSlot> {
         let device = &self.device;
         let levels = self.levels.count as usize;
-        let (dummy_chain, dummy_ao) = (
-            self.dummy_chain.as_ref().expect("created"),
-            self.dummy_ao.as_ref().expect("created"),
-        );
-        let chain = |level: usize| {
-            self.images
-                .chain
-                .get(level.wrapping_sub(1))
-                .unwrap_or(dummy_chain)
-                .view
-        };
-        let level_ao = |level: usize| {
-            self.images
-                .level_ao
-                .get(level.wrapping_sub(1))
-                .unwrap_or(dummy_ao)
-                .view
-        };
+        let (dummy_chain, dummy_ao) =
+            (self.dummy_chain.as_ref().expect("created"), self.dummy_ao.as_ref().expect("created"));
+        let chain = |level: usize| self.images.chain.get(level.wrapping_sub(1)).unwrap_or(dummy_chain).view;
+        let level_ao = |level: usize| self.images.level_ao.get(level.wrapping_sub(1)).unwrap_or(dummy_ao).view;
         let uniform = |set| {
             gpu::write_uniform_descriptor(
                 device,
@@ -788,19 +645,11 @@ impl Mssao {
         };
         for level in 1..levels {
             // chain(0) is the dummy: level 1 reads the engine's images instead.
-            let set = gpu::allocate_set(
-                device,
-                self.pool,
-                self.downsample.as_ref().expect("created").set_layout,
-            )?;
+            let set = gpu::allocate_set(device, self.pool, self.downsample.as_ref().expect("created").set_layout)?;
             uniform(set);
             downsample::write_images(device, set, chain(level - 1), chain(level));
             frame_slot.downsample.push(set);
-            let set = gpu::allocate_set(
-                device,
-                self.pool,
-                self.coarse.as_ref().expect("created").set_layout,
-            )?;
+            let set = gpu::allocate_set(device, self.pool, self.coarse.as_ref().expect("created").set_layout)?;
             uniform(set);
             coarse_level::write_images(
                 device,
@@ -812,11 +661,7 @@ impl Mssao {
             );
             frame_slot.coarse.push(set);
         }
-        let set = gpu::allocate_set(
-            device,
-            self.pool,
-            self.finest.as_ref().expect("created").set_layout,
-        )?;
+        let set = gpu::allocate_set(device, self.pool, self.finest.as_ref().expect("created").set_layout)?;
         uniform(set);
         let history = [self.images.history[0].view, self.images.history[1].view];
         finest_level::write_images(
@@ -838,12 +683,7 @@ impl Mssao {
         for image in self.images.all() {
             image.destroy(&self.device);
         }
-        self.images = ExtentImages {
-            chain: Vec::new(),
-            level_ao: Vec::new(),
-            history: Vec::new(),
-            output: None,
-        };
+        self.images = ExtentImages { chain: Vec::new(), level_ao: Vec::new(), history: Vec::new(), output: None };
         unsafe { self.device.destroy_query_pool(self.queries, None) };
         self.queries = vk::QueryPool::null();
     }
@@ -851,20 +691,10 @@ impl Mssao {
     fn destroy_all(&mut self) {
         self.destroy_extent_resources();
         let device = &self.device;
-        for pipeline in [
-            self.downsample.take(),
-            self.coarse.take(),
-            self.finest.take(),
-        ]
-        .into_iter()
-        .flatten()
-        {
+        for pipeline in [self.downsample.take(), self.coarse.take(), self.finest.take()].into_iter().flatten() {
             pipeline.destroy(device);
         }
-        for image in [self.dummy_chain.take(), self.dummy_ao.take()]
-            .into_iter()
-            .flatten()
-        {
+        for image in [self.dummy_chain.take(), self.dummy_ao.take()].into_iter().flatten() {
             image.destroy(device);
         }
         unsafe {
@@ -890,8 +720,7 @@ const FRESH: ImageAccess = ImageAccess {
 const COMPUTE_READ: ImageAccess = ImageAccess {
     stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
     access: vk::AccessFlags2::from_raw(
-        vk::AccessFlags2::SHADER_STORAGE_READ.as_raw()
-            | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw(),
+        vk::AccessFlags2::SHADER_STORAGE_READ.as_raw() | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw(),
     ),
     layout: vk::ImageLayout::GENERAL,
 };
@@ -904,8 +733,7 @@ fn check_extent(extent: vk::Extent2D, limits: &vk::PhysicalDeviceLimits) -> Resu
             reason: "both sides must be at least 1",
         });
     }
-    if extent.width > limits.max_image_dimension2_d || extent.height > limits.max_image_dimension2_d
-    {
+    if extent.width > limits.max_image_dimension2_d || extent.height > limits.max_image_dimension2_d {
         return Err(Error::InvalidExtent {
             width: extent.width,
             height: extent.height,
@@ -933,19 +761,16 @@ fn check_device(ctx: &DeviceContext, config: &Config) -> Result<()> {
         || limits.max_compute_work_group_size[0] < 16
         || limits.max_compute_work_group_size[1] < 16
     {
-        return Err(Error::MissingFeature(
-            "16x16 compute workgroups (256 invocations)",
-        ));
+        return Err(Error::MissingFeature("16x16 compute workgroups (256 invocations)"));
     }
     if limits.max_compute_shared_memory_size < 16 * 1024 {
         return Err(Error::MissingFeature("16 KiB of compute shared memory"));
     }
     if config.settings.timestamps && limits.timestamp_compute_and_graphics == vk::FALSE {
-        return Err(Error::MissingFeature(
-            "timestamps on compute queues (timestampComputeAndGraphics)",
-        ));
+        return Err(Error::MissingFeature("timestamps on compute queues (timestampComputeAndGraphics)"));
     }
-    let features = |format| unsafe { instance.get_physical_device_format_properties(pd, format) }.optimal_tiling_features;
+    let features =
+        |format| unsafe { instance.get_physical_device_format_properties(pd, format) }.optimal_tiling_features;
     if !DEPTH_FORMATS.contains(&config.depth_format) {
         return Err(Error::UnsupportedFormat {
             input: "depth",
@@ -960,19 +785,22 @@ fn check_device(ctx: &DeviceContext, config: &Config) -> Result<()> {
             reason: "the device cannot sample it",
         });
     }
-    if !NORMAL_FORMATS.contains(&config.normal_format) {
-        return Err(Error::UnsupportedFormat {
-            input: "normal",
-            format: config.normal_format,
-            reason: "the module takes R16G16B16A16_SFLOAT, A2B10G10R10_UNORM_PACK32, R8G8B8A8_UNORM or R8G8B8A8_SNORM",
-        });
-    }
-    if !features(config.normal_format).contains(vk::FormatFeatureFlags::SAMPLED_IMAGE) {
-        return Err(Error::UnsupportedFormat {
-            input: "normal",
-            format: config.normal_format,
-            reason: "the device cannot sample it",
-        });
+    if let Some(normal_format) = config.normal_format {
+        if !NORMAL_FORMATS.contains(&normal_format) {
+            return Err(Error::UnsupportedFormat {
+                input: "normal",
+                format: normal_format,
+                reason:
+                    "the module takes R16G16B16A16_SFLOAT, A2B10G10R10_UNORM_PACK32, R8G8B8A8_UNORM or R8G8B8A8_SNORM",
+            });
+        }
+        if !features(normal_format).contains(vk::FormatFeatureFlags::SAMPLED_IMAGE) {
+            return Err(Error::UnsupportedFormat {
+                input: "normal",
+                format: normal_format,
+                reason: "the device cannot sample it",
+            });
+        }
     }
     for (format, what) in [
         (OUTPUT_FORMAT, "storage images of R16_SFLOAT (the output)"),

@@ -125,12 +125,7 @@ impl Settings {
             Preset::Medium => (5, 5.0),
             Preset::High => (6, 6.0),
         };
-        Self {
-            levels: Levels::Fixed(levels),
-            r_max,
-            radius,
-            ..Self::default()
-        }
+        Self { levels: Levels::Fixed(levels), r_max, radius, ..Self::default() }
     }
 
     /// Checks every field against its documented range.
@@ -139,96 +134,30 @@ impl Settings {
             if ok && value.is_finite() {
                 Ok(())
             } else {
-                Err(Error::InvalidSetting {
-                    name,
-                    value: value.to_string(),
-                    expected,
-                })
+                Err(Error::InvalidSetting { name, value: value.to_string(), expected })
             }
         }
         match self.levels {
             Levels::Fixed(n) if !(1..=16).contains(&n) => {
-                return Err(Error::InvalidSetting {
-                    name: "levels",
-                    value: n.to_string(),
-                    expected: "1 to 16",
-                })
+                return Err(Error::InvalidSetting { name: "levels", value: n.to_string(), expected: "1 to 16" })
             }
-            Levels::Auto {
-                reference_depth,
-                fov_y,
-            } => {
-                check(
-                    "levels.reference_depth",
-                    reference_depth,
-                    reference_depth > 0.0,
-                    "a finite eye depth > 0",
-                )?;
-                check(
-                    "levels.fov_y",
-                    fov_y,
-                    fov_y > 0.0 && fov_y < std::f32::consts::PI,
-                    "0 < fov_y < pi radians",
-                )?;
+            Levels::Auto { reference_depth, fov_y } => {
+                check("levels.reference_depth", reference_depth, reference_depth > 0.0, "a finite eye depth > 0")?;
+                check("levels.fov_y", fov_y, fov_y > 0.0 && fov_y < std::f32::consts::PI, "0 < fov_y < pi radians")?;
             }
             Levels::Fixed(_) => {}
         }
-        check(
-            "radius",
-            self.radius,
-            self.radius > 0.0,
-            "a finite radius > 0 scene units",
-        )?;
-        check(
-            "r_max",
-            self.r_max,
-            (1.0..=8.0).contains(&self.r_max),
-            "1 to 8 texels",
-        )?;
-        check(
-            "depth_threshold",
-            self.depth_threshold,
-            self.depth_threshold >= 0.0,
-            ">= 0",
-        )?;
-        check(
-            "depth_exponent",
-            self.depth_exponent,
-            (0.0..=64.0).contains(&self.depth_exponent),
-            "0 to 64",
-        )?;
-        check(
-            "depth_difference_scale",
-            self.depth_difference_scale,
-            self.depth_difference_scale >= 0.0,
-            ">= 0",
-        )?;
-        check(
-            "normal_exponent",
-            self.normal_exponent,
-            (0.0..=64.0).contains(&self.normal_exponent),
-            "0 to 64",
-        )?;
-        check(
-            "normal_offset",
-            self.normal_offset,
-            self.normal_offset > 0.0,
-            "> 0",
-        )?;
+        check("radius", self.radius, self.radius > 0.0, "a finite radius > 0 scene units")?;
+        check("r_max", self.r_max, (1.0..=8.0).contains(&self.r_max), "1 to 8 texels")?;
+        check("depth_threshold", self.depth_threshold, self.depth_threshold >= 0.0, ">= 0")?;
+        check("depth_exponent", self.depth_exponent, (0.0..=64.0).contains(&self.depth_exponent), "0 to 64")?;
+        check("depth_difference_scale", self.depth_difference_scale, self.depth_difference_scale >= 0.0, ">= 0")?;
+        check("normal_exponent", self.normal_exponent, (0.0..=64.0).contains(&self.normal_exponent), "0 to 64")?;
+        check("normal_offset", self.normal_offset, self.normal_offset > 0.0, "> 0")?;
         if let Some(w) = self.temporal_weight {
-            check(
-                "temporal_weight",
-                w,
-                (0.0..1.0).contains(&w),
-                "0 <= weight < 1",
-            )?;
+            check("temporal_weight", w, (0.0..1.0).contains(&w), "0 <= weight < 1")?;
         }
-        check(
-            "temporal_depth_tolerance",
-            self.temporal_depth_tolerance,
-            self.temporal_depth_tolerance > 0.0,
-            "> 0",
-        )?;
+        check("temporal_depth_tolerance", self.temporal_depth_tolerance, self.temporal_depth_tolerance > 0.0, "> 0")?;
         Ok(())
     }
 
@@ -258,35 +187,26 @@ impl Settings {
         let limit = max_levels(width, height);
         let (wanted, why) = match self.levels {
             Levels::Fixed(n) => (n, format!("{n} levels as set")),
-            Levels::Auto {
-                reference_depth,
-                fov_y,
-            } => {
+            Levels::Auto { reference_depth, fov_y } => {
                 let proj_y = 1.0 / (0.5 * fov_y).tan();
                 let pixels = 0.5 * height as f32 * proj_y * self.radius / reference_depth;
-                let n = if pixels <= self.r_max {
-                    1
-                } else {
-                    1 + (pixels / self.r_max).log2().ceil() as u32
-                };
-                (n, format!(
-                    "{n} levels: d_max {} projects to {pixels:.1} px at depth {reference_depth}, r_max {}",
-                    self.radius, self.r_max
-                ))
+                let n = if pixels <= self.r_max { 1 } else { 1 + (pixels / self.r_max).log2().ceil() as u32 };
+                (
+                    n,
+                    format!(
+                        "{n} levels: d_max {} projects to {pixels:.1} px at depth {reference_depth}, r_max {}",
+                        self.radius, self.r_max
+                    ),
+                )
             }
         };
         if wanted > limit {
             LevelChoice {
                 count: limit,
-                reason: format!(
-                    "{why}; clamped to {limit}, the most a {width}x{height} image allows"
-                ),
+                reason: format!("{why}; clamped to {limit}, the most a {width}x{height} image allows"),
             }
         } else {
-            LevelChoice {
-                count: wanted.max(1),
-                reason: why,
-            }
+            LevelChoice { count: wanted.max(1), reason: why }
         }
     }
 }

@@ -6,10 +6,7 @@ use ash::vk;
 use mssao::gpu::{self, ComputePipeline, GpuImage, ImageAccess, ImageDescriptor};
 use mssao::harness::Harness;
 
-const EXTENT: vk::Extent2D = vk::Extent2D {
-    width: 37,
-    height: 21,
-};
+const EXTENT: vk::Extent2D = vk::Extent2D { width: 37, height: 21 };
 
 #[repr(C)]
 #[derive(Clone, Copy)]
@@ -20,12 +17,7 @@ struct PatternPush {
 
 fn expected_texel(x: u32, y: u32, seed: u32) -> [u8; 4] {
     let h = x.wrapping_mul(73856093) ^ y.wrapping_mul(19349663) ^ seed;
-    [
-        (x & 255) as u8,
-        (y & 255) as u8,
-        (h & 255) as u8,
-        ((h >> 8) & 255) as u8,
-    ]
+    [(x & 255) as u8, (y & 255) as u8, (h & 255) as u8, ((h >> 8) & 255) as u8]
 }
 
 /// The pattern pass with its image, pool and set; `record` dispatches it with the image in
@@ -55,9 +47,7 @@ impl PatternPass {
                 vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
             )
             .unwrap();
-        let pool =
-            gpu::create_descriptor_pool(device, 1, &[(vk::DescriptorType::STORAGE_IMAGE, 1)])
-                .unwrap();
+        let pool = gpu::create_descriptor_pool(device, 1, &[(vk::DescriptorType::STORAGE_IMAGE, 1)]).unwrap();
         let set = gpu::allocate_set(device, pool, pipeline.set_layout).unwrap();
         gpu::write_image_descriptors(
             device,
@@ -70,21 +60,12 @@ impl PatternPass {
                 layout: vk::ImageLayout::GENERAL,
             }],
         );
-        PatternPass {
-            pipeline,
-            pool,
-            set,
-            image,
-        }
+        PatternPass { pipeline, pool, set, image }
     }
 
     fn dispatch(&self, h: &Harness, cmd: vk::CommandBuffer, seed: u32) {
-        let push = PatternPush {
-            extent: [EXTENT.width, EXTENT.height],
-            seed,
-        };
-        self.pipeline
-            .dispatch(&h.device, cmd, self.set, gpu::as_bytes(&push), EXTENT, 8);
+        let push = PatternPush { extent: [EXTENT.width, EXTENT.height], seed };
+        self.pipeline.dispatch(&h.device, cmd, self.set, gpu::as_bytes(&push), EXTENT, 8);
     }
 
     fn destroy(&self, h: &Harness) {
@@ -113,17 +94,11 @@ fn compute_pattern_reads_back_exactly_under_validation() {
         pass.dispatch(&h, cmd, seed);
     })
     .unwrap();
-    let bytes = h
-        .read_image(&pass.image, 4, ImageAccess::COMPUTE_STORAGE)
-        .unwrap();
+    let bytes = h.read_image(&pass.image, 4, ImageAccess::COMPUTE_STORAGE).unwrap();
     for y in 0..EXTENT.height {
         for x in 0..EXTENT.width {
             let i = ((y * EXTENT.width + x) * 4) as usize;
-            assert_eq!(
-                &bytes[i..i + 4],
-                &expected_texel(x, y, seed),
-                "texel ({x}, {y})"
-            );
+            assert_eq!(&bytes[i..i + 4], &expected_texel(x, y, seed), "texel ({x}, {y})");
         }
     }
     pass.destroy(&h);
@@ -167,9 +142,7 @@ fn gate_reports_a_missing_barrier() {
     pass.destroy(&h);
     let messages = h.finish();
     assert!(
-        messages
-            .iter()
-            .any(|m| m.id.contains("SYNC-HAZARD-READ") || m.text.contains("SYNC-HAZARD-READ")),
+        messages.iter().any(|m| m.id.contains("SYNC-HAZARD-READ") || m.text.contains("SYNC-HAZARD-READ")),
         "synchronization validation missed a read-after-write hazard; messages: {messages:?}"
     );
 }
@@ -197,19 +170,11 @@ fn gate_reports_a_wrong_layout() {
             )],
         );
         pass.dispatch(&h, cmd, 1);
-        let to_copy = ImageAccess {
-            layout: vk::ImageLayout::GENERAL,
-            ..ImageAccess::TRANSFER_SRC
-        };
+        let to_copy = ImageAccess { layout: vk::ImageLayout::GENERAL, ..ImageAccess::TRANSFER_SRC };
         gpu::cmd_barriers(
             &h.device,
             cmd,
-            &[gpu::image_barrier(
-                pass.image.image,
-                vk::ImageAspectFlags::COLOR,
-                ImageAccess::COMPUTE_STORAGE,
-                to_copy,
-            )],
+            &[gpu::image_barrier(pass.image.image, vk::ImageAspectFlags::COLOR, ImageAccess::COMPUTE_STORAGE, to_copy)],
         );
         // The image is in GENERAL; the copy claims TRANSFER_SRC_OPTIMAL.
         h.device.cmd_copy_image_to_buffer(
@@ -225,10 +190,10 @@ fn gate_reports_a_wrong_layout() {
     pass.destroy(&h);
     let messages = h.finish();
     assert!(
-        messages.iter().any(
-            |m| m.severity == vk::DebugUtilsMessageSeverityFlagsEXT::ERROR
-                && m.text.to_lowercase().contains("layout")
-        ),
+        messages
+            .iter()
+            .any(|m| m.severity == vk::DebugUtilsMessageSeverityFlagsEXT::ERROR
+                && m.text.to_lowercase().contains("layout")),
         "core validation missed a layout mismatch; messages: {messages:?}"
     );
 }
@@ -237,19 +202,11 @@ fn gate_reports_a_wrong_layout() {
 #[test]
 fn gate_reports_a_leaked_object() {
     let h = common::harness();
-    let leaked = h
-        .create_image(
-            vk::Format::R8G8B8A8_UNORM,
-            EXTENT,
-            vk::ImageUsageFlags::STORAGE,
-        )
-        .unwrap();
+    let leaked = h.create_image(vk::Format::R8G8B8A8_UNORM, EXTENT, vk::ImageUsageFlags::STORAGE).unwrap();
     let _ = leaked; // deliberately never destroyed
     let messages = h.finish();
     assert!(
-        messages
-            .iter()
-            .any(|m| m.text.contains("has not been destroyed")),
+        messages.iter().any(|m| m.text.contains("has not been destroyed")),
         "object tracking missed a leaked image; messages: {messages:?}"
     );
 }
@@ -262,11 +219,7 @@ fn full_copy() -> vk::BufferImageCopy {
             base_array_layer: 0,
             layer_count: 1,
         },
-        image_extent: vk::Extent3D {
-            width: EXTENT.width,
-            height: EXTENT.height,
-            depth: 1,
-        },
+        image_extent: vk::Extent3D { width: EXTENT.width, height: EXTENT.height, depth: 1 },
         ..Default::default()
     }
 }

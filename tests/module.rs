@@ -10,41 +10,19 @@ use mssao::reference::{self, history_ao};
 use mssao::{Error, Levels, OutputValue, Settings};
 
 fn occlusion_settings() -> Settings {
-    Settings {
-        temporal_weight: None,
-        output: OutputValue::Occlusion,
-        ..Settings::default()
-    }
+    Settings { temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() }
 }
 
 fn floor_and_wall() -> Vec<Prim> {
-    vec![
-        Prim::Plane {
-            point: Vec3::ZERO,
-            normal: Vec3::Y,
-        },
-        Prim::Plane {
-            point: Vec3::ZERO,
-            normal: Vec3::Z,
-        },
-    ]
+    vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y }, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }]
 }
 
 #[test]
 fn an_open_plane_is_unoccluded_and_a_corner_is_bounded_by_the_definition() {
     let (w, h) = (96, 64);
-    let plane_cam = scene::camera(
-        Vec3::new(0.0, 3.0, 6.0),
-        Vec3::ZERO,
-        w as f32 / h as f32,
-        0.1,
-        100.0,
-    );
+    let plane_cam = scene::camera(Vec3::new(0.0, 3.0, 6.0), Vec3::ZERO, w as f32 / h as f32, 0.1, 100.0);
     let plane = scene::raycast(
-        &[Prim::Plane {
-            point: Vec3::ZERO,
-            normal: Vec3::new(0.3, 1.0, 0.2).normalize(),
-        }],
+        &[Prim::Plane { point: Vec3::ZERO, normal: Vec3::new(0.3, 1.0, 0.2).normalize() }],
         &plane_cam,
         w,
         h,
@@ -56,21 +34,12 @@ fn an_open_plane_is_unoccluded_and_a_corner_is_bounded_by_the_definition() {
     let out = engine.read_output(&module).unwrap();
     let worst = out.iter().cloned().fold(0.0f32, f32::max);
     // Coarse levels reconstruct texel centres at averaged depths, slightly off the plane.
-    assert!(
-        worst < 0.02,
-        "an open plane should have no occlusion, got up to {worst}"
-    );
+    assert!(worst < 0.02, "an open plane should have no occlusion, got up to {worst}");
 
     // A 90-degree inner corner (floor meets wall). AO of a point on the floor is at most the
     // cosine-weighted solid angle the wall covers, 1/2, reached only at the corner line; it
     // falls to 0 at distance d_max from the wall.
-    let corner_cam = scene::camera(
-        Vec3::new(0.0, 2.0, 4.0),
-        Vec3::new(0.0, 0.0, 0.0),
-        w as f32 / h as f32,
-        0.1,
-        100.0,
-    );
+    let corner_cam = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.0, 0.0), w as f32 / h as f32, 0.1, 100.0);
     engine.gbuffer = scene::raycast(&floor_and_wall(), &corner_cam, w, h, 1.0);
     engine.upload().unwrap();
     engine.frame(&mut module, 0, corner_cam, None).unwrap();
@@ -92,22 +61,11 @@ fn an_open_plane_is_unoccluded_and_a_corner_is_bounded_by_the_definition() {
             if d == 0.0 {
                 continue;
             }
-            let world = corner_cam
-                .view
-                .inverse()
-                .transform_point3(fc.eye_position([x, y], 1, d));
-            assert!(
-                (0.0..=0.5 + 1e-3).contains(&out[i]),
-                "AO {} at {world} outside [0, 1/2]",
-                out[i]
-            );
+            let world = corner_cam.view.inverse().transform_point3(fc.eye_position([x, y], 1, d));
+            assert!((0.0..=0.5 + 1e-3).contains(&out[i]), "AO {} at {world} outside [0, 1/2]", out[i]);
             let on_floor = n.dot(glam::Mat3::from_mat4(corner_cam.view) * Vec3::Y) > 0.99;
             if on_floor && world.z > 1.5 * settings_radius() {
-                assert!(
-                    out[i] < 0.03,
-                    "AO {} on the floor at {world}, beyond d_max of the wall",
-                    out[i]
-                );
+                assert!(out[i] < 0.03, "AO {} on the floor at {world}, beyond d_max of the wall", out[i]);
             }
             if on_floor && world.z < 0.1 {
                 near_corner.push(out[i]);
@@ -115,11 +73,7 @@ fn an_open_plane_is_unoccluded_and_a_corner_is_bounded_by_the_definition() {
         }
     }
     let mean = near_corner.iter().sum::<f32>() / near_corner.len() as f32;
-    assert!(
-        mean > 0.1,
-        "the corner should be occluded: mean {mean} over {} texels",
-        near_corner.len()
-    );
+    assert!(mean > 0.1, "the corner should be occluded: mean {mean} over {} texels", near_corner.len());
     common::finish(engine, module);
 }
 
@@ -157,19 +111,10 @@ fn the_combine_is_at_least_every_levels_upsampled_maximum() {
                 continue;
             }
             let up = reference::upsample_coarser(&fc, level1, &cpu.level_ao[0], [x, y], d, n);
-            let depth: Vec<f32> = engine
-                .gbuffer
-                .depth
-                .iter()
-                .map(|&z| fc.eye_depth(z))
-                .collect();
+            let depth: Vec<f32> = engine.gbuffer.depth.iter().map(|&z| fc.eye_depth(z)).collect();
             let own = reference::ao_poisson(&fc, &depth, w as i32, h as i32, [x, y], d, n)[0];
             let max = up[0].max(own);
-            assert!(
-                out[i] + 1e-3 >= max,
-                "texel ({x}, {y}): AO {} below the max over levels {max}",
-                out[i]
-            );
+            assert!(out[i] + 1e-3 >= max, "texel ({x}, {y}): AO {} below the max over levels {max}", out[i]);
         }
     }
     common::finish(engine, module);
@@ -179,19 +124,8 @@ fn the_combine_is_at_least_every_levels_upsampled_maximum() {
 fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut() {
     let (w, h) = (64, 48);
     let prims = scene::named_scenes().remove(3).1; // sphere on plane
-    let settings = Settings {
-        output: OutputValue::Occlusion,
-        ..Settings::default()
-    };
-    let cam = |x: f32| {
-        scene::camera(
-            Vec3::new(x, 2.0, 5.0),
-            Vec3::new(0.0, 0.5, 0.0),
-            w as f32 / h as f32,
-            0.1,
-            100.0,
-        )
-    };
+    let settings = Settings { output: OutputValue::Occlusion, ..Settings::default() };
+    let cam = |x: f32| scene::camera(Vec3::new(x, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0);
     let mut engine = common::engine(scene::raycast(&prims, &cam(0.0), w, h, 1.0));
     let mut module = engine.module(settings).unwrap();
     let levels = module.levels().count;
@@ -204,51 +138,23 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
         let slot = frame % 2;
         engine.frame(&mut module, slot, cam(0.0), previous).unwrap();
         let inputs = engine.inputs(slot, cam(0.0), previous);
-        let fc = FrameConstants::new(
-            &settings,
-            module.extent(),
-            levels,
-            &inputs,
-            frame > 0,
-            (frame % 2) as u32,
-        )
-        .unwrap();
+        let fc =
+            FrameConstants::new(&settings, module.extent(), levels, &inputs, frame > 0, (frame % 2) as u32).unwrap();
         let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &history);
         let gpu = engine.read_output(&module).unwrap();
-        let diff = gpu
-            .iter()
-            .zip(&cpu.output)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f32::max);
-        assert!(
-            diff <= 2e-3,
-            "frame {frame}: GPU and CPU temporal outputs differ by {diff}"
-        );
+        let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+        assert!(diff <= 2e-3, "frame {frame}: GPU and CPU temporal outputs differ by {diff}");
         history = engine.read_history(&module).unwrap();
         previous = Some(cam(0.0));
     }
     let single = {
-        let fc = FrameConstants::new(
-            &settings,
-            module.extent(),
-            levels,
-            &engine.inputs(0, cam(0.0), None),
-            false,
-            0,
-        )
-        .unwrap();
+        let fc = FrameConstants::new(&settings, module.extent(), levels, &engine.inputs(0, cam(0.0), None), false, 0)
+            .unwrap();
         reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output
     };
     let gpu = engine.read_output(&module).unwrap();
-    let drift = gpu
-        .iter()
-        .zip(&single)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f32::max);
-    assert!(
-        drift < 2e-3,
-        "a static camera should converge to the single-frame AO; off by {drift}"
-    );
+    let drift = gpu.iter().zip(&single).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+    assert!(drift < 2e-3, "a static camera should converge to the single-frame AO; off by {drift}");
 
     // Moving camera, exact previous matrices: each frame's history is accepted almost
     // everywhere and the result stays within quantisation of the single-frame AO.
@@ -256,68 +162,27 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
         let (prev, cur) = (cam(0.05 * (step - 1) as f32), cam(0.05 * step as f32));
         engine.gbuffer = scene::raycast(&prims, &cur, w, h, 1.0);
         engine.upload().unwrap();
-        engine
-            .frame(&mut module, step % 2, cur, Some(prev))
-            .unwrap();
-        let fc = FrameConstants::new(
-            &settings,
-            module.extent(),
-            levels,
-            &engine.inputs(0, cur, None),
-            false,
-            0,
-        )
-        .unwrap();
+        engine.frame(&mut module, step % 2, cur, Some(prev)).unwrap();
+        let fc =
+            FrameConstants::new(&settings, module.extent(), levels, &engine.inputs(0, cur, None), false, 0).unwrap();
         let single = reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output;
         let gpu = engine.read_output(&module).unwrap();
-        let mean_err = gpu
-            .iter()
-            .zip(&single)
-            .map(|(a, b)| (a - b).abs())
-            .sum::<f32>()
-            / gpu.len() as f32;
-        assert!(
-            mean_err < 3e-3,
-            "step {step}: reprojection drifted, mean |temporal - single| = {mean_err}"
-        );
+        let mean_err = gpu.iter().zip(&single).map(|(a, b)| (a - b).abs()).sum::<f32>() / gpu.len() as f32;
+        assert!(mean_err < 3e-3, "step {step}: reprojection drifted, mean |temporal - single| = {mean_err}");
     }
 
     // A cut: no previous camera, so the history is ignored even though it exists.
-    let far = scene::camera(
-        Vec3::new(3.0, 1.0, 2.0),
-        Vec3::ZERO,
-        w as f32 / h as f32,
-        0.1,
-        100.0,
-    );
+    let far = scene::camera(Vec3::new(3.0, 1.0, 2.0), Vec3::ZERO, w as f32 / h as f32, 0.1, 100.0);
     engine.gbuffer = scene::raycast(&prims, &far, w, h, 1.0);
     engine.upload().unwrap();
     engine.frame(&mut module, 0, far, None).unwrap();
-    let fc = FrameConstants::new(
-        &settings,
-        module.extent(),
-        levels,
-        &engine.inputs(0, far, None),
-        false,
-        0,
-    )
-    .unwrap();
+    let fc = FrameConstants::new(&settings, module.extent(), levels, &engine.inputs(0, far, None), false, 0).unwrap();
     let single = reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output;
     let gpu = engine.read_output(&module).unwrap();
-    let diff = gpu
-        .iter()
-        .zip(&single)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f32::max);
-    assert!(
-        diff <= 1e-3,
-        "after a cut the output must be the single-frame AO; off by {diff}"
-    );
+    let diff = gpu.iter().zip(&single).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+    assert!(diff <= 1e-3, "after a cut the output must be the single-frame AO; off by {diff}");
     let written = engine.read_history(&module).unwrap();
-    assert!(written
-        .iter()
-        .zip(&single)
-        .all(|(&h, &s)| (history_ao(h) - s).abs() <= 1.0 / 1023.0 + 1e-3));
+    assert!(written.iter().zip(&single).all(|(&h, &s)| (history_ao(h) - s).abs() <= 1.0 / 1023.0 + 1e-3));
     common::finish(engine, module);
 }
 
@@ -334,97 +199,23 @@ fn bad_settings_and_inputs_give_clear_errors_and_leave_nothing_behind() {
     let ctx = engine.context();
     let good = engine.config(Settings::default(), 2);
     let cases: Vec<(mssao::Config, &str)> = vec![
+        (mssao::Config { extent: vk::Extent2D { width: 0, height: 32 }, ..good }, "extent"),
+        (mssao::Config { depth_format: vk::Format::R8_UNORM, ..good }, "depth format"),
+        (mssao::Config { normal_format: Some(vk::Format::R32_SFLOAT), ..good }, "normal format"),
+        (mssao::Config { frames_in_flight: 0, ..good }, "frames_in_flight"),
+        (mssao::Config { settings: Settings { radius: -1.0, ..Settings::default() }, ..good }, "radius"),
+        (mssao::Config { settings: Settings { r_max: 20.0, ..Settings::default() }, ..good }, "r_max"),
+        (mssao::Config { settings: Settings { radius: f32::NAN, ..Settings::default() }, ..good }, "radius"),
         (
-            mssao::Config {
-                extent: vk::Extent2D {
-                    width: 0,
-                    height: 32,
-                },
-                ..good
-            },
-            "extent",
-        ),
-        (
-            mssao::Config {
-                depth_format: vk::Format::R8_UNORM,
-                ..good
-            },
-            "depth format",
-        ),
-        (
-            mssao::Config {
-                normal_format: vk::Format::R32_SFLOAT,
-                ..good
-            },
-            "normal format",
-        ),
-        (
-            mssao::Config {
-                frames_in_flight: 0,
-                ..good
-            },
-            "frames_in_flight",
-        ),
-        (
-            mssao::Config {
-                settings: Settings {
-                    radius: -1.0,
-                    ..Settings::default()
-                },
-                ..good
-            },
-            "radius",
-        ),
-        (
-            mssao::Config {
-                settings: Settings {
-                    r_max: 20.0,
-                    ..Settings::default()
-                },
-                ..good
-            },
-            "r_max",
-        ),
-        (
-            mssao::Config {
-                settings: Settings {
-                    radius: f32::NAN,
-                    ..Settings::default()
-                },
-                ..good
-            },
-            "radius",
-        ),
-        (
-            mssao::Config {
-                settings: Settings {
-                    temporal_weight: Some(1.0),
-                    ..Settings::default()
-                },
-                ..good
-            },
+            mssao::Config { settings: Settings { temporal_weight: Some(1.0), ..Settings::default() }, ..good },
             "temporal_weight",
         ),
-        (
-            mssao::Config {
-                settings: Settings {
-                    levels: Levels::Fixed(0),
-                    ..Settings::default()
-                },
-                ..good
-            },
-            "levels",
-        ),
+        (mssao::Config { settings: Settings { levels: Levels::Fixed(0), ..Settings::default() }, ..good }, "levels"),
     ];
     for (config, what) in cases {
-        let err = mssao::Mssao::new(&ctx, &config)
-            .err()
-            .unwrap_or_else(|| panic!("{what}: accepted"));
+        let err = mssao::Mssao::new(&ctx, &config).err().unwrap_or_else(|| panic!("{what}: accepted"));
         let text = err.to_string();
-        assert!(
-            text.contains(what),
-            "{what}: the error should name it: {text}"
-        );
+        assert!(text.contains(what), "{what}: the error should name it: {text}");
     }
 
     let mut module = engine.module(Settings::default()).unwrap();
@@ -434,23 +225,14 @@ fn bad_settings_and_inputs_give_clear_errors_and_leave_nothing_behind() {
     let mut ortho = engine.inputs(0, camera, None);
     ortho.camera.projection = glam::Mat4::orthographic_rh(-1.0, 1.0, -1.0, 1.0, 0.1, 10.0);
     let mut wrong_format = engine.inputs(0, camera, None);
-    wrong_format.normal.format = vk::Format::R8G8B8A8_UNORM;
+    wrong_format.normal.as_mut().unwrap().format = vk::Format::R8G8B8A8_UNORM;
     bad_index.frame_index = 5;
     for inputs in [bad_index, ortho, wrong_format] {
         // Nothing is recorded on error: the command buffer stays valid and submits cleanly.
-        let result = engine
-            .h
-            .one_shot(|cmd| module.record(cmd, &inputs))
-            .unwrap();
+        let result = engine.h.one_shot(|cmd| module.record(cmd, &inputs)).unwrap();
         assert!(matches!(result, Err(Error::InvalidInput(_))), "{result:?}");
     }
-    assert!(matches!(
-        module.resize(vk::Extent2D {
-            width: 0,
-            height: 4
-        }),
-        Err(Error::InvalidExtent { .. })
-    ));
+    assert!(matches!(module.resize(vk::Extent2D { width: 0, height: 4 }), Err(Error::InvalidExtent { .. })));
     // The module still works after the refusals.
     engine.frame(&mut module, 0, camera, None).unwrap();
     common::finish(engine, module);
@@ -467,36 +249,20 @@ fn memory_stays_within_16_bytes_per_pixel_and_levels_clamp_to_the_extent() {
     );
     let engine = common::engine(g);
     let ctx = engine.context();
-    let config = mssao::Config {
-        extent: vk::Extent2D {
-            width: 1920,
-            height: 1080,
-        },
-        ..engine.config(Settings::default(), 3)
-    };
+    let config =
+        mssao::Config { extent: vk::Extent2D { width: 1920, height: 1080 }, ..engine.config(Settings::default(), 3) };
     let module = mssao::Mssao::new(&ctx, &config).unwrap();
     let per_pixel = module.memory_bytes() as f64 / (1920.0 * 1080.0);
-    eprintln!(
-        "1920x1080, 5 levels: {} bytes, {per_pixel:.2} per pixel",
-        module.memory_bytes()
-    );
+    eprintln!("1920x1080, 5 levels: {} bytes, {per_pixel:.2} per pixel", module.memory_bytes());
     assert!(per_pixel <= 16.0, "{per_pixel} bytes per pixel");
     module.destroy();
 
     let config = mssao::Config {
-        settings: Settings {
-            levels: Levels::Fixed(9),
-            ..Settings::default()
-        },
+        settings: Settings { levels: Levels::Fixed(9), ..Settings::default() },
         ..engine.config(Settings::default(), 1)
     };
     let module = mssao::Mssao::new(&ctx, &config).unwrap();
-    assert_eq!(
-        module.levels().count,
-        4,
-        "an 8x8 image allows 8, 4, 2, 1: {}",
-        module.levels().reason
-    );
+    assert_eq!(module.levels().count, 4, "an 8x8 image allows 8, 4, 2, 1: {}", module.levels().reason);
     assert!(module.levels().reason.contains("clamped"));
     common::finish(engine, module);
 }

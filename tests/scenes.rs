@@ -24,16 +24,8 @@ fn check_mesh(name: &str, mesh: &Mesh) {
     assert!(!mesh.indices.is_empty(), "{name}: no triangles");
     assert_eq!(mesh.indices.len() % 3, 0, "{name}");
     assert_eq!(mesh.positions.len(), mesh.normals.len(), "{name}");
-    assert!(
-        mesh.indices
-            .iter()
-            .all(|&i| (i as usize) < mesh.positions.len()),
-        "{name}: index out of range"
-    );
-    assert!(
-        mesh.positions.iter().all(|p| p.is_finite()),
-        "{name}: non-finite position"
-    );
+    assert!(mesh.indices.iter().all(|&i| (i as usize) < mesh.positions.len()), "{name}: index out of range");
+    assert!(mesh.positions.iter().all(|p| p.is_finite()), "{name}: non-finite position");
     // Every vertex of a non-degenerate triangle has a unit normal (the file's, or generated
     // where the file's is zero); vertices no triangle uses may keep a zero one.
     let mut used = vec![false; mesh.positions.len()];
@@ -43,13 +35,8 @@ fn check_mesh(name: &str, mesh: &Mesh) {
             t.iter().for_each(|&i| used[i as usize] = true);
         }
     }
-    let bad = (0..used.len())
-        .filter(|&i| used[i] && (mesh.normals[i].length() - 1.0).abs() > 1e-3)
-        .count();
-    assert_eq!(
-        bad, 0,
-        "{name}: {bad} vertices of real triangles lack a unit normal"
-    );
+    let bad = (0..used.len()).filter(|&i| used[i] && (mesh.normals[i].length() - 1.0).abs() > 1e-3).count();
+    assert_eq!(bad, 0, "{name}: {bad} vertices of real triangles lack a unit normal");
 }
 
 #[test]
@@ -85,16 +72,9 @@ fn the_shared_samples_load_with_their_triangle_counts() {
 fn the_built_in_atrium_is_a_closed_courtyard_of_unit_normals() {
     let mesh = atrium::atrium();
     check_mesh("atrium", &mesh);
-    assert!(
-        mesh.triangle_count() > 5_000,
-        "{} triangles",
-        mesh.triangle_count()
-    );
+    assert!(mesh.triangle_count() > 5_000, "{} triangles", mesh.triangle_count());
     let (lo, hi) = mesh.bounds();
-    assert!(
-        lo.y < 0.0 && hi.y > 8.0 && (hi.x - lo.x) > 16.0 && (hi.z - lo.z) > 28.0,
-        "bounds {lo}..{hi}"
-    );
+    assert!(lo.y < 0.0 && hi.y > 8.0 && (hi.x - lo.x) > 16.0 && (hi.z - lo.z) > 28.0, "bounds {lo}..{hi}");
 }
 
 /// Writes `bytes` to a fresh file under the target directory and loads it.
@@ -107,11 +87,7 @@ fn load_bytes(name: &str, bytes: &[u8]) -> Result<scene::LoadedScene, scene::Sce
 }
 
 fn gltf_with(mode: u32, indices: &[u16], positions: &[[f32; 3]]) -> Vec<u8> {
-    let mut buffer: Vec<u8> = positions
-        .iter()
-        .flatten()
-        .flat_map(|v| v.to_le_bytes())
-        .collect();
+    let mut buffer: Vec<u8> = positions.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
     let index_offset = buffer.len();
     buffer.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
     while buffer.len() % 4 != 0 {
@@ -138,9 +114,8 @@ fn base64(data: &[u8]) -> String {
     const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut s = String::new();
     for c in data.chunks(3) {
-        let n = (u32::from(c[0]) << 16)
-            | (u32::from(*c.get(1).unwrap_or(&0)) << 8)
-            | u32::from(*c.get(2).unwrap_or(&0));
+        let n =
+            (u32::from(c[0]) << 16) | (u32::from(*c.get(1).unwrap_or(&0)) << 8) | u32::from(*c.get(2).unwrap_or(&0));
         for k in 0..4 {
             if k <= c.len() {
                 s.push(T[((n >> (18 - 6 * k)) & 63) as usize] as char);
@@ -154,53 +129,30 @@ fn base64(data: &[u8]) -> String {
 
 #[test]
 fn strips_and_fans_convert_and_bad_files_give_errors_that_name_the_file() {
-    let quad = [
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [1.0, 1.0, 0.0],
-    ];
+    let quad = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
     let strip = load_bytes("strip.gltf", &gltf_with(5, &[0, 1, 2, 3], &quad)).unwrap();
     assert_eq!(strip.mesh.triangle_count(), 2);
     // Generated normals (the file has none) face +z or -z consistently for a planar strip.
-    assert!(
-        strip.mesh.normals.iter().all(|n| n.z.abs() > 0.999),
-        "{:?}",
-        strip.mesh.normals
-    );
+    assert!(strip.mesh.normals.iter().all(|n| n.z.abs() > 0.999), "{:?}", strip.mesh.normals);
     let fan = load_bytes("fan.gltf", &gltf_with(6, &[0, 1, 3, 2], &quad)).unwrap();
     assert_eq!(fan.mesh.triangle_count(), 2);
 
     let refused: Vec<(&str, Vec<u8>, &str)> = vec![
-        (
-            "points.gltf",
-            gltf_with(0, &[0, 1, 2], &quad),
-            "not triangles",
-        ),
+        ("points.gltf", gltf_with(0, &[0, 1, 2], &quad), "not triangles"),
         ("lines.gltf", gltf_with(1, &[0, 1], &quad), "not triangles"),
         ("bad-index.gltf", gltf_with(4, &[0, 1, 9], &quad), "index 9"),
-        (
-            "not-gltf.glb",
-            b"definitely not a model".to_vec(),
-            "not a valid glTF",
-        ),
+        ("not-gltf.glb", b"definitely not a model".to_vec(), "not a valid glTF"),
     ];
     for (name, bytes, what) in refused {
         let err = load_bytes(name, &bytes).expect_err(name).to_string();
         assert!(err.contains(name) && err.contains(what), "{name}: {err}");
     }
-    let missing = scene::load(Path::new("/nonexistent/scene.glb"))
-        .unwrap_err()
-        .to_string();
+    let missing = scene::load(Path::new("/nonexistent/scene.glb")).unwrap_err().to_string();
     assert!(missing.contains("/nonexistent/scene.glb"), "{missing}");
 
     // Truncated and corrupted copies of the shared samples: errors, never a panic.
     let Some(dir) = shared_scenes() else { return };
-    for file in [
-        "samples/Duck.glb",
-        "samples/Box.gltf",
-        "sponza_dabrovic/sponza.glb",
-    ] {
+    for file in ["samples/Duck.glb", "samples/Box.gltf", "sponza_dabrovic/sponza.glb"] {
         let bytes = std::fs::read(dir.join(file)).unwrap();
         let name = Path::new(file).file_name().unwrap().to_str().unwrap();
         for fraction in [0.0, 0.1, 0.5, 0.9, 0.999] {
@@ -217,11 +169,7 @@ fn strips_and_fans_convert_and_bad_files_give_errors_that_name_the_file() {
             }
             // Either loads (the flips hit vertex data) or is refused; it must not panic.
             if let Ok(loaded) = load_bytes(&format!("corrupt-{trial}-{name}"), &corrupt) {
-                assert!(loaded
-                    .mesh
-                    .indices
-                    .iter()
-                    .all(|&i| (i as usize) < loaded.mesh.positions.len()));
+                assert!(loaded.mesh.indices.iter().all(|&i| (i as usize) < loaded.mesh.positions.len()));
             }
         }
     }
@@ -230,10 +178,7 @@ fn strips_and_fans_convert_and_bad_files_give_errors_that_name_the_file() {
 #[test]
 fn the_raster_pass_writes_the_depth_and_normals_the_cpu_expects() {
     let h = common::harness();
-    let extent = vk::Extent2D {
-        width: 64,
-        height: 48,
-    };
+    let extent = vk::Extent2D { width: 64, height: 48 };
     let mut mesh = Mesh::default();
     mesh.append(&atrium::unit_cube(), Mat4::IDENTITY);
     let gpu_mesh = GpuMesh::new(&h, &mesh).unwrap();
@@ -243,26 +188,17 @@ fn the_raster_pass_writes_the_depth_and_normals_the_cpu_expects() {
             view: Mat4::look_at_rh(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, Vec3::Y),
             projection: vulkan_projection(0.8, 64.0 / 48.0, 0.1, 100.0, reverse_z),
         };
-        h.one_shot(|cmd| pass.record(&h.device, cmd, &gpu_mesh, &camera))
-            .unwrap();
-        let depth = h
-            .read_image(&pass.depth, 4, ImageAccess::DEPTH_ATTACHMENT)
-            .unwrap();
-        let normal = h
-            .read_image(&pass.normal, 8, ImageAccess::COLOR_ATTACHMENT)
-            .unwrap();
+        h.one_shot(|cmd| pass.record(&h.device, cmd, &gpu_mesh, &camera)).unwrap();
+        let depth = h.read_image(&pass.depth, 4, ImageAccess::DEPTH_ATTACHMENT).unwrap();
+        let normal = h.read_image(&pass.normal, 8, ImageAccess::COLOR_ATTACHMENT).unwrap();
         let depth_at = |x: u32, y: u32| {
             let i = ((y * 64 + x) * 4) as usize;
             f32::from_le_bytes(depth[i..i + 4].try_into().unwrap())
         };
         let normal_at = |x: u32, y: u32| {
             let i = ((y * 64 + x) * 8) as usize;
-            let c = |k: usize| {
-                mssao::reference::f16_to_f32(u16::from_le_bytes([
-                    normal[i + 2 * k],
-                    normal[i + 2 * k + 1],
-                ]))
-            };
+            let c =
+                |k: usize| mssao::reference::f16_to_f32(u16::from_le_bytes([normal[i + 2 * k], normal[i + 2 * k + 1]]));
             [c(0), c(1), c(2), c(3)]
         };
         // The front face z = 0.5 is at eye depth 2.5; the projection gives its depth value.
@@ -275,10 +211,7 @@ fn the_raster_pass_writes_the_depth_and_normals_the_cpu_expects() {
                 depth_at(x, y)
             );
             let n = normal_at(x, y);
-            assert!(
-                n[2] > 0.999 && n[3] == 1.0,
-                "normal {n:?} should face the camera"
-            );
+            assert!(n[2] > 0.999 && n[3] == 1.0, "normal {n:?} should face the camera");
         }
         let sky = if reverse_z { 0.0 } else { 1.0 };
         assert_eq!(depth_at(1, 1), sky, "corner should be sky");
@@ -293,13 +226,7 @@ fn the_raster_pass_writes_the_depth_and_normals_the_cpu_expects() {
 fn the_example_runs_end_to_end_under_the_validation_gate() {
     // Examples are built with the tests; find this profile's `examples/sponza`.
     let exe = std::env::current_exe().unwrap();
-    let example = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join("sponza");
+    let example = exe.parent().unwrap().parent().unwrap().join("examples").join("sponza");
     assert!(example.exists(), "{} not built", example.display());
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("example-out");
     let _ = std::fs::remove_dir_all(&out);

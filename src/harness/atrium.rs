@@ -24,30 +24,18 @@ pub fn unit_cube() -> Mesh {
             mesh.positions.push(0.5 * (n + su * u + sv * v));
             mesh.normals.push(n);
         }
-        mesh.indices
-            .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+        mesh.indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
     }
     mesh
 }
 
 fn add_box(mesh: &mut Mesh, cube: &Mesh, center: Vec3, size: Vec3, rotation: Quat) {
-    mesh.append(
-        cube,
-        Mat4::from_scale_rotation_translation(size, rotation, center),
-    );
+    mesh.append(cube, Mat4::from_scale_rotation_translation(size, rotation, center));
 }
 
 /// A semicircular arch of `segments` voussoirs spanning `span` along `along` (a unit x or z
 /// axis), springing at `base` (its centre), `depth` thick across and `thickness` radially.
-fn add_arch(
-    mesh: &mut Mesh,
-    cube: &Mesh,
-    base: Vec3,
-    along: Vec3,
-    span: f32,
-    depth: f32,
-    thickness: f32,
-) {
+fn add_arch(mesh: &mut Mesh, cube: &Mesh, base: Vec3, along: Vec3, span: f32, depth: f32, thickness: f32) {
     let segments = 9;
     let radius = 0.5 * span;
     for i in 0..segments {
@@ -57,18 +45,8 @@ fn add_arch(
         let center = base + radial * (radius + 0.5 * thickness);
         let length = std::f32::consts::PI * (radius + thickness) / segments as f32 * 1.05;
         // Local x runs along the arch, y outwards, z across the arcade.
-        let rotation = Quat::from_mat3(&glam::Mat3::from_cols(
-            tangent,
-            radial,
-            tangent.cross(radial),
-        ));
-        add_box(
-            mesh,
-            cube,
-            center,
-            Vec3::new(length, thickness, depth),
-            rotation,
-        );
+        let rotation = Quat::from_mat3(&glam::Mat3::from_cols(tangent, radial, tangent.cross(radial)));
+        add_box(mesh, cube, center, Vec3::new(length, thickness, depth), rotation);
     }
 }
 
@@ -120,22 +98,10 @@ pub fn atrium() -> Mesh {
     );
     // Outer walls behind the galleries, two storeys high.
     for (c, s) in [
-        (
-            Vec3::new(-half_x - 4.25, storey, 0.0),
-            Vec3::new(0.5, 2.0 * storey, 2.0 * half_z + 8.0),
-        ),
-        (
-            Vec3::new(half_x + 4.25, storey, 0.0),
-            Vec3::new(0.5, 2.0 * storey, 2.0 * half_z + 8.0),
-        ),
-        (
-            Vec3::new(0.0, storey, -half_z - 4.25),
-            Vec3::new(2.0 * half_x + 8.0, 2.0 * storey, 0.5),
-        ),
-        (
-            Vec3::new(0.0, storey, half_z + 4.25),
-            Vec3::new(2.0 * half_x + 8.0, 2.0 * storey, 0.5),
-        ),
+        (Vec3::new(-half_x - 4.25, storey, 0.0), Vec3::new(0.5, 2.0 * storey, 2.0 * half_z + 8.0)),
+        (Vec3::new(half_x + 4.25, storey, 0.0), Vec3::new(0.5, 2.0 * storey, 2.0 * half_z + 8.0)),
+        (Vec3::new(0.0, storey, -half_z - 4.25), Vec3::new(2.0 * half_x + 8.0, 2.0 * storey, 0.5)),
+        (Vec3::new(0.0, storey, half_z + 4.25), Vec3::new(2.0 * half_x + 8.0, 2.0 * storey, 0.5)),
     ] {
         add_box(&mut m, &cube, c, s, Quat::IDENTITY);
     }
@@ -145,22 +111,10 @@ pub fn atrium() -> Mesh {
         // Gallery ceiling / upper floor slab over the arcades, leaving the courtyard open.
         let slab_y = y0 + storey - 0.2;
         for (c, s) in [
-            (
-                Vec3::new(-half_x - 2.0, slab_y, 0.0),
-                Vec3::new(4.0, 0.4, 2.0 * half_z + 8.0),
-            ),
-            (
-                Vec3::new(half_x + 2.0, slab_y, 0.0),
-                Vec3::new(4.0, 0.4, 2.0 * half_z + 8.0),
-            ),
-            (
-                Vec3::new(0.0, slab_y, -half_z - 2.0),
-                Vec3::new(2.0 * half_x, 0.4, 4.0),
-            ),
-            (
-                Vec3::new(0.0, slab_y, half_z + 2.0),
-                Vec3::new(2.0 * half_x, 0.4, 4.0),
-            ),
+            (Vec3::new(-half_x - 2.0, slab_y, 0.0), Vec3::new(4.0, 0.4, 2.0 * half_z + 8.0)),
+            (Vec3::new(half_x + 2.0, slab_y, 0.0), Vec3::new(4.0, 0.4, 2.0 * half_z + 8.0)),
+            (Vec3::new(0.0, slab_y, -half_z - 2.0), Vec3::new(2.0 * half_x, 0.4, 4.0)),
+            (Vec3::new(0.0, slab_y, half_z + 2.0), Vec3::new(2.0 * half_x, 0.4, 4.0)),
         ] {
             add_box(&mut m, &cube, c, s, Quat::IDENTITY);
         }
@@ -177,25 +131,11 @@ pub fn atrium() -> Mesh {
                 let t = -half_len + i as f32 * bay;
                 let pos = along * t + normal_axis * across * sign;
                 let pier = Vec3::new(0.7, pier_h, 0.7);
-                add_box(
-                    &mut m,
-                    &cube,
-                    pos + Vec3::Y * (y0 + 0.5 * pier_h),
-                    pier,
-                    Quat::IDENTITY,
-                );
+                add_box(&mut m, &cube, pos + Vec3::Y * (y0 + 0.5 * pier_h), pier, Quat::IDENTITY);
                 // Capital.
-                add_box(
-                    &mut m,
-                    &cube,
-                    pos + Vec3::Y * (y0 + pier_h + 0.1),
-                    Vec3::new(1.0, 0.2, 1.0),
-                    Quat::IDENTITY,
-                );
+                add_box(&mut m, &cube, pos + Vec3::Y * (y0 + pier_h + 0.1), Vec3::new(1.0, 0.2, 1.0), Quat::IDENTITY);
                 if i < count {
-                    let centre = along * (t + 0.5 * bay)
-                        + normal_axis * across * sign
-                        + Vec3::Y * (y0 + pier_h + 0.2);
+                    let centre = along * (t + 0.5 * bay) + normal_axis * across * sign + Vec3::Y * (y0 + pier_h + 0.2);
                     add_arch(&mut m, &cube, centre, along, bay - 0.7, 0.7, 0.35);
                     // Spandrel wall above the arch up to the slab.
                     let top = y0 + storey - 0.4;
@@ -205,9 +145,7 @@ pub fn atrium() -> Mesh {
                         add_box(
                             &mut m,
                             &cube,
-                            along * (t + 0.5 * bay)
-                                + normal_axis * across * sign
-                                + Vec3::Y * (0.5 * (top + bottom)),
+                            along * (t + 0.5 * bay) + normal_axis * across * sign + Vec3::Y * (0.5 * (top + bottom)),
                             size.abs(),
                             Quat::IDENTITY,
                         );
@@ -264,13 +202,7 @@ pub fn atrium() -> Mesh {
         (0.5, 0.5, 9.0, 1.0, 0.4),
         (-1.0, 0.7, -11.0, 1.4, 0.2),
     ] {
-        add_box(
-            &mut m,
-            &cube,
-            Vec3::new(x, y, z),
-            Vec3::splat(s),
-            Quat::from_rotation_y(r),
-        );
+        add_box(&mut m, &cube, Vec3::new(x, y, z), Vec3::splat(s), Quat::from_rotation_y(r));
     }
     m
 }

@@ -22,8 +22,7 @@ impl FloorPass {
     pub fn new(engine: &TestEngine) -> Result<Self> {
         let device = &engine.h.device;
         let sampler_info = vk::SamplerCreateInfo::default();
-        let sampler =
-            unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
+        let sampler = unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
         let sampled = (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1);
         let pipeline = ComputePipeline::new(
             device,
@@ -32,18 +31,12 @@ impl FloorPass {
             8,
             Some(sampler),
         )?;
-        let output = engine.h.create_image(
-            vk::Format::R16_SFLOAT,
-            engine.depth.extent,
-            vk::ImageUsageFlags::STORAGE,
-        )?;
+        let output =
+            engine.h.create_image(vk::Format::R16_SFLOAT, engine.depth.extent, vk::ImageUsageFlags::STORAGE)?;
         let pool = gpu::create_descriptor_pool(
             device,
             1,
-            &[
-                (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2),
-                (vk::DescriptorType::STORAGE_IMAGE, 1),
-            ],
+            &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2), (vk::DescriptorType::STORAGE_IMAGE, 1)],
         )?;
         let set = gpu::allocate_set(device, pool, pipeline.set_layout)?;
         let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
@@ -69,19 +62,9 @@ impl FloorPass {
                 },
             ],
         );
-        let query_info = vk::QueryPoolCreateInfo::default()
-            .query_type(vk::QueryType::TIMESTAMP)
-            .query_count(2);
-        let queries =
-            unsafe { device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
-        Ok(Self {
-            pipeline,
-            sampler,
-            pool,
-            set,
-            output,
-            queries,
-        })
+        let query_info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2);
+        let queries = unsafe { device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
+        Ok(Self { pipeline, sampler, pool, set, output, queries })
     }
 
     /// Runs the pass once (inputs in COMPUTE_SAMPLED) and returns its GPU time in ms.
@@ -96,28 +79,14 @@ impl FloorPass {
                 &[gpu::image_barrier(
                     self.output.image,
                     vk::ImageAspectFlags::COLOR,
-                    ImageAccess {
-                        stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
-                        ..ImageAccess::UNDEFINED
-                    },
+                    ImageAccess { stage: vk::PipelineStageFlags2::COMPUTE_SHADER, ..ImageAccess::UNDEFINED },
                     ImageAccess::COMPUTE_STORAGE,
                 )],
             );
-            device.cmd_write_timestamp2(
-                cmd,
-                vk::PipelineStageFlags2::COMPUTE_SHADER,
-                self.queries,
-                0,
-            );
+            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 0);
             let push = [extent.width, extent.height];
-            self.pipeline
-                .dispatch(device, cmd, self.set, gpu::as_bytes(&push), extent, 8);
-            device.cmd_write_timestamp2(
-                cmd,
-                vk::PipelineStageFlags2::COMPUTE_SHADER,
-                self.queries,
-                1,
-            );
+            self.pipeline.dispatch(device, cmd, self.set, gpu::as_bytes(&push), extent, 8);
+            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 1);
         })?;
         let mut stamps = [0u64; 2];
         unsafe {
@@ -129,9 +98,7 @@ impl FloorPass {
             )
         }
         .vk("vkGetQueryPoolResults")?;
-        Ok((stamps[1] - stamps[0]) as f64
-            * f64::from(engine.h.properties.limits.timestamp_period)
-            * 1e-6)
+        Ok((stamps[1] - stamps[0]) as f64 * f64::from(engine.h.properties.limits.timestamp_period) * 1e-6)
     }
 
     /// Destroys everything it made.

@@ -2,14 +2,12 @@
 //! normals), records the module frame by frame on the harness's queue and reads every image
 //! back in the reference's representation.
 
-use super::synthetic::normal_texels;
 use super::{Harness, ValidationMessage};
 use crate::gpu::{GpuImage, ImageAccess};
-use crate::reference::{f16_to_f32, ChainLevel, GBuffer, LevelValue};
-use crate::{
-    Camera, Config, DeviceContext, Error, FrameInputs, InputImage, Mssao, Result, Settings,
-};
+use crate::reference::{f16_to_f32, f32_to_f16, ChainLevel, GBuffer, LevelValue};
+use crate::{Camera, Config, DeviceContext, Error, FrameInputs, InputImage, Mssao, Result, Settings};
 use ash::vk;
+use glam::Vec3;
 
 /// A harness with an uploaded G-buffer: the smallest engine that drives the module.
 pub struct TestEngine {
@@ -23,25 +21,109 @@ pub struct TestEngine {
     normal_access: ImageAccess,
     /// The G-buffer uploaded; change it and call [`TestEngine::upload`].
     pub gbuffer: GBuffer,
+    /// Whether the module is given the normal image (else it reconstructs normals from depth).
+    pub normals_given: bool,
+    depth_format: vk::Format,
+    normal_format: vk::Format,
 }
 
 /// How the engine stand-in reads the output: compute sampled reads (then copied back).
 pub const OUTPUT_ACCESS: ImageAccess = ImageAccess::COMPUTE_SAMPLED;
-/// Depth format of the stand-in.
+/// Default depth format of the stand-in.
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
-/// Normal format of the stand-in.
+/// Default normal format of the stand-in.
 pub const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 
-impl TestEngine {
-    /// Creates the input images on `h` and uploads `gbuffer`.
-    pub fn new(h: Harness, gbuffer: GBuffer) -> Result<Self> {
-        let extent = vk::Extent2D {
-            width: gbuffer.width,
-            height: gbuffer.height,
+/// Encodes depth values for `format`; returns the texel bytes and the values the GPU reads back.
+fn encode_depth(format: vk::Format, depth: &[f32]) -> Result<(Vec<u8>, Vec<f32>)> {
+    let unorm = |bits: u32, z: f32| {
+        let max = ((1u64 << bits) - 1) as f64;
+        let q = (f64::from(z.clamp(0.0, 1.0)) * max).round();
+        (q as u32, (q / max) as f32)
+    };
+    let (mut bytes, mut values) = (Vec::new(), Vec::new());
+    for &z in depth {
+        let value = match format {
+            vk::Format::D32_SFLOAT => {
+                bytes.extend(z.to_le_bytes());
+                z
+            }
+            vk::Format::D16_UNORM => {
+                let (q, v) = unorm(16, z);
+                bytes.extend((q as u16).to_le_bytes());
+                v
+            }
+            vk::Format::X8_D24_UNORM_PACK32 => {
+                let (q, _) = unorm(24, z);
+                bytes.extend(q.to_le_bytes());
+                // Samplers convert 24-bit unorm as q * (1 / (2^24 - 1)) in f32, not exactly.
+                q as f32 * (1.0 / 16_777_215.0f32)
+            }
+            other => {
+                return Err(Error::UnsupportedFormat { input: "depth", format: other, reason: "not a test format" })
+            }
         };
+        values.push(value);
+    }
+    Ok((bytes, values))
+}
+
+/// Encodes eye-space normals for `format`; returns the texel bytes and the decoded normals the
+/// shaders see (unorm formats mapped back with `* 2 - 1`).
+fn encode_normals(format: vk::Format, normals: &[Vec3]) -> Result<(Vec<u8>, Vec<Vec3>)> {
+    let unorm = |v: f32, max: f32| ((v * 0.5 + 0.5).clamp(0.0, 1.0) * max).round();
+    let (mut bytes, mut seen) = (Vec::new(), Vec::new());
+    for n in normals {
+        let c = n.to_array();
+        let decoded = match format {
+            vk::Format::R16G16B16A16_SFLOAT => {
+                let h = [c[0], c[1], c[2], 1.0].map(f32_to_f16);
+                h.iter().for_each(|v| bytes.extend(v.to_le_bytes()));
+                Vec3::new(f16_to_f32(h[0]), f16_to_f32(h[1]), f16_to_f32(h[2]))
+            }
+            vk::Format::R8G8B8A8_UNORM => {
+                let q = c.map(|v| unorm(v, 255.0));
+                bytes.extend([q[0] as u8, q[1] as u8, q[2] as u8, 255]);
+                Vec3::from_array(q.map(|v| v / 255.0 * 2.0 - 1.0))
+            }
+            vk::Format::R8G8B8A8_SNORM => {
+                let q = c.map(|v| (v.clamp(-1.0, 1.0) * 127.0).round());
+                bytes.extend([q[0] as i8 as u8, q[1] as i8 as u8, q[2] as i8 as u8, 127]);
+                Vec3::from_array(q.map(|v| (v / 127.0).max(-1.0)))
+            }
+            vk::Format::A2B10G10R10_UNORM_PACK32 => {
+                let q = c.map(|v| unorm(v, 1023.0));
+                let packed = q[0] as u32 | (q[1] as u32) << 10 | (q[2] as u32) << 20 | 3 << 30;
+                bytes.extend(packed.to_le_bytes());
+                Vec3::from_array(q.map(|v| v / 1023.0 * 2.0 - 1.0))
+            }
+            other => {
+                return Err(Error::UnsupportedFormat { input: "normal", format: other, reason: "not a test format" })
+            }
+        };
+        seen.push(decoded);
+    }
+    Ok((bytes, seen))
+}
+
+impl TestEngine {
+    /// Creates the input images on `h` (D32_SFLOAT, RGBA16F) and uploads `gbuffer`.
+    pub fn new(h: Harness, gbuffer: GBuffer) -> Result<Self> {
+        Self::with_formats(h, gbuffer, DEPTH_FORMAT, NORMAL_FORMAT)
+    }
+
+    /// Like [`TestEngine::new`] with other input formats. `gbuffer` is quantised to them on
+    /// upload, so the reference sees what the GPU reads.
+    pub fn with_formats(
+        h: Harness,
+        gbuffer: GBuffer,
+        depth_format: vk::Format,
+        normal_format: vk::Format,
+    ) -> Result<Self> {
+        let extent = vk::Extent2D { width: gbuffer.width, height: gbuffer.height };
         let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-        let depth = h.create_image(DEPTH_FORMAT, extent, usage)?;
-        let normal = match h.create_image(NORMAL_FORMAT, extent, usage) {
+        let depth = h.create_image(depth_format, extent, usage)?;
+        let normal = match h.create_image(normal_format, extent, usage) {
             Ok(n) => n,
             Err(e) => {
                 depth.destroy(&h.device);
@@ -55,6 +137,9 @@ impl TestEngine {
             depth_access: ImageAccess::UNDEFINED,
             normal_access: ImageAccess::UNDEFINED,
             gbuffer,
+            normals_given: true,
+            depth_format,
+            normal_format,
         };
         engine.upload()?;
         Ok(engine)
@@ -62,26 +147,15 @@ impl TestEngine {
 
     /// Uploads `self.gbuffer` (same extent as at creation).
     pub fn upload(&mut self) -> Result<()> {
-        if (self.gbuffer.width, self.gbuffer.height)
-            != (self.depth.extent.width, self.depth.extent.height)
-        {
-            return Err(Error::InvalidInput(
-                "the G-buffer changed size; make a new TestEngine".into(),
-            ));
+        if (self.gbuffer.width, self.gbuffer.height) != (self.depth.extent.width, self.depth.extent.height) {
+            return Err(Error::InvalidInput("the G-buffer changed size; make a new TestEngine".into()));
         }
-        let bytes: Vec<u8> = self
-            .gbuffer
-            .depth
-            .iter()
-            .flat_map(|d| d.to_le_bytes())
-            .collect();
-        self.h
-            .upload_image(&self.depth, &bytes, ImageAccess::COMPUTE_SAMPLED)?;
-        self.h.upload_image(
-            &self.normal,
-            &normal_texels(&self.gbuffer),
-            ImageAccess::COMPUTE_SAMPLED,
-        )?;
+        let (depth_bytes, depth) = encode_depth(self.depth_format, &self.gbuffer.depth)?;
+        let (normal_bytes, normals) = encode_normals(self.normal_format, &self.gbuffer.normal)?;
+        self.gbuffer.depth = depth;
+        self.gbuffer.normal = normals;
+        self.h.upload_image(&self.depth, &depth_bytes, ImageAccess::COMPUTE_SAMPLED)?;
+        self.h.upload_image(&self.normal, &normal_bytes, ImageAccess::COMPUTE_SAMPLED)?;
         self.depth_access = ImageAccess::COMPUTE_SAMPLED;
         self.normal_access = ImageAccess::COMPUTE_SAMPLED;
         Ok(())
@@ -92,8 +166,8 @@ impl TestEngine {
         Config {
             extent: self.depth.extent,
             frames_in_flight,
-            depth_format: DEPTH_FORMAT,
-            normal_format: NORMAL_FORMAT,
+            depth_format: self.depth_format,
+            normal_format: self.normals_given.then_some(self.normal_format),
             output_access: OUTPUT_ACCESS,
             settings,
         }
@@ -101,11 +175,7 @@ impl TestEngine {
 
     /// The device context of the harness.
     pub fn context(&self) -> DeviceContext<'_> {
-        DeviceContext {
-            instance: &self.h.instance,
-            physical_device: self.h.physical_device,
-            device: &self.h.device,
-        }
+        DeviceContext { instance: &self.h.instance, physical_device: self.h.physical_device, device: &self.h.device }
     }
 
     /// A module for this G-buffer with two frames in flight.
@@ -114,26 +184,21 @@ impl TestEngine {
     }
 
     /// The frame inputs pointing at this G-buffer.
-    pub fn inputs(
-        &self,
-        frame_index: usize,
-        camera: Camera,
-        previous: Option<Camera>,
-    ) -> FrameInputs {
+    pub fn inputs(&self, frame_index: usize, camera: Camera, previous: Option<Camera>) -> FrameInputs {
         FrameInputs {
             frame_index,
             depth: InputImage {
                 image: self.depth.image,
                 view: self.depth.view,
-                format: DEPTH_FORMAT,
+                format: self.depth_format,
                 last_access: self.depth_access,
             },
-            normal: InputImage {
+            normal: self.normals_given.then_some(InputImage {
                 image: self.normal.image,
                 view: self.normal.view,
-                format: NORMAL_FORMAT,
+                format: self.normal_format,
                 last_access: self.normal_access,
-            },
+            }),
             camera,
             previous_camera: previous,
         }
@@ -156,14 +221,9 @@ impl TestEngine {
 
     /// The output image's values.
     pub fn read_output(&self, module: &Mssao) -> Result<Vec<f32>> {
-        let out = module
-            .output_image()
-            .ok_or(Error::InvalidInput("the module has no output".into()))?;
+        let out = module.output_image().ok_or(Error::InvalidInput("the module has no output".into()))?;
         let bytes = self.h.read_image(out, 2, OUTPUT_ACCESS)?;
-        Ok(bytes
-            .chunks_exact(2)
-            .map(|b| f16_to_f32(u16::from_le_bytes([b[0], b[1]])))
-            .collect())
+        Ok(bytes.chunks_exact(2).map(|b| f16_to_f32(u16::from_le_bytes([b[0], b[1]]))).collect())
     }
 
     /// Chain level `level` (1..L-1).
@@ -174,11 +234,7 @@ impl TestEngine {
             width: image.extent.width,
             height: image.extent.height,
             scale: 1 << level,
-            depth: words
-                .iter()
-                .step_by(2)
-                .map(|&b| f32::from_bits(b))
-                .collect(),
+            depth: words.iter().step_by(2).map(|&b| f32::from_bits(b)).collect(),
             normal: words.iter().skip(1).step_by(2).copied().collect(),
         })
     }
@@ -202,13 +258,8 @@ impl TestEngine {
     }
 
     fn read_words(&self, image: &GpuImage, texel_bytes: usize) -> Result<Vec<u32>> {
-        let bytes = self
-            .h
-            .read_image(image, texel_bytes, ImageAccess::COMPUTE_STORAGE)?;
-        Ok(bytes
-            .chunks_exact(4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect())
+        let bytes = self.h.read_image(image, texel_bytes, ImageAccess::COMPUTE_STORAGE)?;
+        Ok(bytes.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
     }
 
     /// Destroys the input images and the harness; returns every validation message recorded.

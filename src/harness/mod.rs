@@ -112,11 +112,7 @@ unsafe extern "system" fn record_message(
             CStr::from_ptr(p).to_string_lossy().into_owned()
         }
     };
-    let message = ValidationMessage {
-        severity,
-        id: text(data.p_message_id_name),
-        text: text(data.p_message),
-    };
+    let message = ValidationMessage { severity, id: text(data.p_message_id_name), text: text(data.p_message) };
     log::warn!("vulkan: {message}");
     if let Ok(mut log) = log.lock() {
         log.push(message);
@@ -129,27 +125,17 @@ impl Harness {
     /// preference (discrete, integrated, virtual, CPU; `MSSAO_DEVICE=<index or name part>`
     /// forces one) and makes the logical device. Logs which driver it picked.
     pub fn new(options: HarnessOptions) -> Result<Self, HarnessError> {
-        let entry =
-            unsafe { ash::Entry::load() }.map_err(|e| HarnessError::NoLoader(e.to_string()))?;
+        let entry = unsafe { ash::Entry::load() }.map_err(|e| HarnessError::NoLoader(e.to_string()))?;
         if options.validation {
-            let layers =
-                unsafe { entry.enumerate_instance_layer_properties() }.map_err(|result| {
-                    crate::Error::Vulkan {
-                        call: "vkEnumerateInstanceLayerProperties",
-                        result,
-                    }
-                })?;
-            let found = layers
-                .iter()
-                .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
+            let layers = unsafe { entry.enumerate_instance_layer_properties() }
+                .map_err(|result| crate::Error::Vulkan { call: "vkEnumerateInstanceLayerProperties", result })?;
+            let found = layers.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
             if !found {
                 return Err(HarnessError::NoValidationLayer);
             }
         }
         let messages: Arc<MessageLog> = Arc::new(Mutex::new(Vec::new()));
-        let app = vk::ApplicationInfo::default()
-            .application_name(c"mssao-harness")
-            .api_version(vk::API_VERSION_1_3);
+        let app = vk::ApplicationInfo::default().application_name(c"mssao-harness").api_version(vk::API_VERSION_1_3);
         let layer_names = [VALIDATION_LAYER.as_ptr()];
         let extension_names = [ash::ext::debug_utils::NAME.as_ptr()];
         let enabled_features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
@@ -158,8 +144,7 @@ impl Harness {
         let messenger_info = || {
             vk::DebugUtilsMessengerCreateInfoEXT::default()
                 .message_severity(
-                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-                        | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
                 )
                 .message_type(
                     vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
@@ -171,74 +156,52 @@ impl Harness {
         };
         // Chained into the instance info, it also hears vkCreateInstance/vkDestroyInstance.
         let mut instance_messenger_info = messenger_info();
-        let mut instance_info = vk::InstanceCreateInfo::default()
-            .application_info(&app)
-            .enabled_extension_names(&extension_names);
+        let mut instance_info =
+            vk::InstanceCreateInfo::default().application_info(&app).enabled_extension_names(&extension_names);
         if options.validation {
             instance_info = instance_info
                 .enabled_layer_names(&layer_names)
                 .push_next(&mut validation_features)
                 .push_next(&mut instance_messenger_info);
         }
-        let instance =
-            unsafe { entry.create_instance(&instance_info, None) }.map_err(|result| {
-                crate::Error::Vulkan {
-                    call: "vkCreateInstance",
-                    result,
-                }
-            })?;
+        let instance = unsafe { entry.create_instance(&instance_info, None) }
+            .map_err(|result| crate::Error::Vulkan { call: "vkCreateInstance", result })?;
         let debug = if options.validation {
             let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
             match unsafe { loader.create_debug_utils_messenger(&messenger_info(), None) } {
                 Ok(m) => Some((loader, m)),
                 Err(result) => {
                     unsafe { instance.destroy_instance(None) };
-                    return Err(crate::Error::Vulkan {
-                        call: "vkCreateDebugUtilsMessengerEXT",
-                        result,
-                    }
-                    .into());
+                    return Err(crate::Error::Vulkan { call: "vkCreateDebugUtilsMessengerEXT", result }.into());
                 }
             }
         } else {
             None
         };
         // From here on, a failure must tear down what exists: build the rest in a helper.
-        let mut partial = PartialHarness {
-            instance: Some(instance),
-            debug,
-        };
+        let mut partial = PartialHarness { instance: Some(instance), debug };
         let (physical_device, queue_family) = pick_device(partial.instance())?;
         let instance = partial.instance();
         let properties = unsafe { instance.get_physical_device_properties(physical_device) };
-        let memory_properties =
-            unsafe { instance.get_physical_device_memory_properties(physical_device) };
+        let memory_properties = unsafe { instance.get_physical_device_memory_properties(physical_device) };
         log::info!(
             "harness: using {} ({:?}, driver version {:#x})",
-            properties
-                .device_name_as_c_str()
-                .unwrap_or(c"?")
-                .to_string_lossy(),
+            properties.device_name_as_c_str().unwrap_or(c"?").to_string_lossy(),
             properties.device_type,
             properties.driver_version
         );
         let priorities = [1.0];
-        let queue_infos = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
-            .queue_priorities(&priorities)];
-        let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
-            .synchronization2(true)
-            .dynamic_rendering(true);
+        let queue_infos =
+            [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
+        let mut features13 =
+            vk::PhysicalDeviceVulkan13Features::default().synchronization2(true).dynamic_rendering(true);
         let mut features12 = vk::PhysicalDeviceVulkan12Features::default().host_query_reset(true);
         let device_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
             .push_next(&mut features13)
             .push_next(&mut features12);
         let device = unsafe { instance.create_device(physical_device, &device_info, None) }
-            .map_err(|result| crate::Error::Vulkan {
-                call: "vkCreateDevice",
-                result,
-            })?;
+            .map_err(|result| crate::Error::Vulkan { call: "vkCreateDevice", result })?;
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(queue_family)
@@ -247,11 +210,7 @@ impl Harness {
             Ok(p) => p,
             Err(result) => {
                 unsafe { device.destroy_device(None) };
-                return Err(crate::Error::Vulkan {
-                    call: "vkCreateCommandPool",
-                    result,
-                }
-                .into());
+                return Err(crate::Error::Vulkan { call: "vkCreateCommandPool", result }.into());
             }
         };
         let (instance, debug) = partial.take();
@@ -272,11 +231,7 @@ impl Harness {
 
     /// The device's name as the driver gives it.
     pub fn device_name(&self) -> String {
-        self.properties
-            .device_name_as_c_str()
-            .unwrap_or(c"?")
-            .to_string_lossy()
-            .into_owned()
+        self.properties.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned()
     }
 
     /// Messages recorded so far (warnings and errors).
@@ -292,10 +247,7 @@ impl Harness {
             .command_buffer_count(1);
         unsafe { self.device.allocate_command_buffers(&info) }
             .map(|b| b[0])
-            .map_err(|result| crate::Error::Vulkan {
-                call: "vkAllocateCommandBuffers",
-                result,
-            })
+            .map_err(|result| crate::Error::Vulkan { call: "vkAllocateCommandBuffers", result })
     }
 
     /// Frees a command buffer from [`Harness::allocate_command_buffer`].
@@ -304,27 +256,15 @@ impl Harness {
     }
 
     /// Records `record` into a fresh command buffer, submits it and waits for it to finish.
-    pub fn one_shot<R>(
-        &self,
-        record: impl FnOnce(vk::CommandBuffer) -> R,
-    ) -> Result<R, crate::Error> {
+    pub fn one_shot<R>(&self, record: impl FnOnce(vk::CommandBuffer) -> R) -> Result<R, crate::Error> {
         let cmd = self.allocate_command_buffer()?;
         let result = (|| {
-            let begin = vk::CommandBufferBeginInfo::default()
-                .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-            unsafe { self.device.begin_command_buffer(cmd, &begin) }.map_err(|result| {
-                crate::Error::Vulkan {
-                    call: "vkBeginCommandBuffer",
-                    result,
-                }
-            })?;
+            let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            unsafe { self.device.begin_command_buffer(cmd, &begin) }
+                .map_err(|result| crate::Error::Vulkan { call: "vkBeginCommandBuffer", result })?;
             let value = record(cmd);
-            unsafe { self.device.end_command_buffer(cmd) }.map_err(|result| {
-                crate::Error::Vulkan {
-                    call: "vkEndCommandBuffer",
-                    result,
-                }
-            })?;
+            unsafe { self.device.end_command_buffer(cmd) }
+                .map_err(|result| crate::Error::Vulkan { call: "vkEndCommandBuffer", result })?;
             self.submit_and_wait(cmd)?;
             Ok(value)
         })();
@@ -334,30 +274,18 @@ impl Harness {
 
     /// Submits a recorded command buffer and waits on a fence for it.
     pub fn submit_and_wait(&self, cmd: vk::CommandBuffer) -> Result<(), crate::Error> {
-        let fence = unsafe {
-            self.device
-                .create_fence(&vk::FenceCreateInfo::default(), None)
-        }
-        .map_err(|result| crate::Error::Vulkan {
-            call: "vkCreateFence",
-            result,
-        })?;
+        let fence = unsafe { self.device.create_fence(&vk::FenceCreateInfo::default(), None) }
+            .map_err(|result| crate::Error::Vulkan { call: "vkCreateFence", result })?;
         let cmds = [cmd];
         let submit = vk::SubmitInfo::default().command_buffers(&cmds);
         let result = unsafe {
             self.device
                 .queue_submit(self.queue, &[submit], fence)
-                .map_err(|result| crate::Error::Vulkan {
-                    call: "vkQueueSubmit",
-                    result,
-                })
+                .map_err(|result| crate::Error::Vulkan { call: "vkQueueSubmit", result })
                 .and_then(|()| {
                     self.device
                         .wait_for_fences(&[fence], true, u64::MAX)
-                        .map_err(|result| crate::Error::Vulkan {
-                            call: "vkWaitForFences",
-                            result,
-                        })
+                        .map_err(|result| crate::Error::Vulkan { call: "vkWaitForFences", result })
                 })
         };
         unsafe { self.device.destroy_fence(fence, None) };
@@ -375,26 +303,15 @@ impl Harness {
     }
 
     /// Copies `bytes` (tightly packed texels) into `image` and leaves it in `to`.
-    pub fn upload_image(
-        &self,
-        image: &GpuImage,
-        bytes: &[u8],
-        to: ImageAccess,
-    ) -> Result<(), crate::Error> {
-        let staging =
-            HostBuffer::new(self, bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC)?;
+    pub fn upload_image(&self, image: &GpuImage, bytes: &[u8], to: ImageAccess) -> Result<(), crate::Error> {
+        let staging = HostBuffer::new(self, bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC)?;
         staging.write(&self.device, bytes);
         let aspect = gpu::aspect_of(image.format);
         let result = self.one_shot(|cmd| unsafe {
             gpu::cmd_barriers(
                 &self.device,
                 cmd,
-                &[gpu::image_barrier(
-                    image.image,
-                    aspect,
-                    ImageAccess::UNDEFINED,
-                    ImageAccess::TRANSFER_DST,
-                )],
+                &[gpu::image_barrier(image.image, aspect, ImageAccess::UNDEFINED, ImageAccess::TRANSFER_DST)],
             );
             self.device.cmd_copy_buffer_to_image(
                 cmd,
@@ -406,12 +323,7 @@ impl Harness {
             gpu::cmd_barriers(
                 &self.device,
                 cmd,
-                &[gpu::image_barrier(
-                    image.image,
-                    aspect,
-                    ImageAccess::TRANSFER_DST,
-                    to,
-                )],
+                &[gpu::image_barrier(image.image, aspect, ImageAccess::TRANSFER_DST, to)],
             );
         });
         staging.destroy(&self.device);
@@ -433,12 +345,7 @@ impl Harness {
             gpu::cmd_barriers(
                 &self.device,
                 cmd,
-                &[gpu::image_barrier(
-                    image.image,
-                    aspect,
-                    current,
-                    ImageAccess::TRANSFER_SRC,
-                )],
+                &[gpu::image_barrier(image.image, aspect, current, ImageAccess::TRANSFER_SRC)],
             );
             self.device.cmd_copy_image_to_buffer(
                 cmd,
@@ -450,12 +357,7 @@ impl Harness {
             gpu::cmd_barriers(
                 &self.device,
                 cmd,
-                &[gpu::image_barrier(
-                    image.image,
-                    aspect,
-                    ImageAccess::TRANSFER_SRC,
-                    current,
-                )],
+                &[gpu::image_barrier(image.image, aspect, ImageAccess::TRANSFER_SRC, current)],
             );
             let to_host = vk::MemoryBarrier2::default()
                 .src_stage_mask(vk::PipelineStageFlags2::COPY)
@@ -510,16 +412,9 @@ struct PartialHarness {
 
 impl PartialHarness {
     fn instance(&self) -> &ash::Instance {
-        self.instance
-            .as_ref()
-            .expect("instance present until taken")
+        self.instance.as_ref().expect("instance present until taken")
     }
-    fn take(
-        &mut self,
-    ) -> (
-        ash::Instance,
-        Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    ) {
+    fn take(&mut self) -> (ash::Instance, Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>) {
         (self.instance.take().expect("taken once"), self.debug.take())
     }
 }
@@ -538,12 +433,8 @@ impl Drop for PartialHarness {
 }
 
 fn pick_device(instance: &ash::Instance) -> Result<(vk::PhysicalDevice, u32), HarnessError> {
-    let devices = unsafe { instance.enumerate_physical_devices() }.map_err(|result| {
-        crate::Error::Vulkan {
-            call: "vkEnumeratePhysicalDevices",
-            result,
-        }
-    })?;
+    let devices = unsafe { instance.enumerate_physical_devices() }
+        .map_err(|result| crate::Error::Vulkan { call: "vkEnumeratePhysicalDevices", result })?;
     let mut candidates = Vec::new();
     for (index, &pd) in devices.iter().enumerate() {
         let props = unsafe { instance.get_physical_device_properties(pd) };
@@ -552,17 +443,11 @@ fn pick_device(instance: &ash::Instance) -> Result<(vk::PhysicalDevice, u32), Ha
         }
         let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
         let Some(family) = families.iter().position(|f| {
-            f.queue_flags
-                .contains(vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE)
-                && f.timestamp_valid_bits > 0
+            f.queue_flags.contains(vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE) && f.timestamp_valid_bits > 0
         }) else {
             continue;
         };
-        let name = props
-            .device_name_as_c_str()
-            .unwrap_or(c"?")
-            .to_string_lossy()
-            .into_owned();
+        let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
         let rank = match props.device_type {
             vk::PhysicalDeviceType::DISCRETE_GPU => 0,
             vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
@@ -587,9 +472,7 @@ fn pick_device(instance: &ash::Instance) -> Result<(vk::PhysicalDevice, u32), Ha
         .into_iter()
         .next()
         .map(|(.., pd, family)| (pd, family))
-        .ok_or_else(|| {
-            HarnessError::NoDevice(" with Vulkan 1.3 and a graphics+compute queue".into())
-        })
+        .ok_or_else(|| HarnessError::NoDevice(" with Vulkan 1.3 and a graphics+compute queue".into()))
 }
 
 fn copy_region(image: &GpuImage, aspect: vk::ImageAspectFlags) -> vk::BufferImageCopy {
@@ -604,11 +487,7 @@ fn copy_region(image: &GpuImage, aspect: vk::ImageAspectFlags) -> vk::BufferImag
             layer_count: 1,
         },
         image_offset: vk::Offset3D::default(),
-        image_extent: vk::Extent3D {
-            width: image.extent.width,
-            height: image.extent.height,
-            depth: 1,
-        },
+        image_extent: vk::Extent3D { width: image.extent.width, height: image.extent.height, depth: 1 },
     }
 }
 
@@ -622,65 +501,38 @@ pub struct HostBuffer {
 
 impl HostBuffer {
     /// A host-visible coherent buffer of `size` bytes.
-    pub fn new(
-        harness: &Harness,
-        size: u64,
-        usage: vk::BufferUsageFlags,
-    ) -> Result<Self, crate::Error> {
+    pub fn new(harness: &Harness, size: u64, usage: vk::BufferUsageFlags) -> Result<Self, crate::Error> {
         let device = &harness.device;
-        let info = vk::BufferCreateInfo::default()
-            .size(size.max(4))
-            .usage(usage);
-        let buffer = unsafe { device.create_buffer(&info, None) }.map_err(|result| {
-            crate::Error::Vulkan {
-                call: "vkCreateBuffer",
-                result,
-            }
-        })?;
+        let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage);
+        let buffer = unsafe { device.create_buffer(&info, None) }
+            .map_err(|result| crate::Error::Vulkan { call: "vkCreateBuffer", result })?;
         let req = unsafe { device.get_buffer_memory_requirements(buffer) };
         let flags = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
-        let Some(type_index) =
-            gpu::memory_type(&harness.memory_properties, req.memory_type_bits, flags)
-        else {
+        let Some(type_index) = gpu::memory_type(&harness.memory_properties, req.memory_type_bits, flags) else {
             unsafe { device.destroy_buffer(buffer, None) };
-            return Err(crate::Error::MissingFeature(
-                "a host-visible coherent memory type",
-            ));
+            return Err(crate::Error::MissingFeature("a host-visible coherent memory type"));
         };
-        let alloc = vk::MemoryAllocateInfo::default()
-            .allocation_size(req.size)
-            .memory_type_index(type_index);
+        let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(type_index);
         let memory = unsafe { device.allocate_memory(&alloc, None) }.map_err(|result| {
             unsafe { device.destroy_buffer(buffer, None) };
-            crate::Error::Vulkan {
-                call: "vkAllocateMemory",
-                result,
-            }
+            crate::Error::Vulkan { call: "vkAllocateMemory", result }
         })?;
         if let Err(result) = unsafe { device.bind_buffer_memory(buffer, memory, 0) } {
             unsafe {
                 device.destroy_buffer(buffer, None);
                 device.free_memory(memory, None);
             }
-            return Err(crate::Error::Vulkan {
-                call: "vkBindBufferMemory",
-                result,
-            });
+            return Err(crate::Error::Vulkan { call: "vkBindBufferMemory", result });
         }
-        Ok(Self {
-            buffer,
-            memory,
-            size,
-        })
+        Ok(Self { buffer, memory, size })
     }
 
     /// Copies `bytes` to the start of the buffer.
     pub fn write(&self, device: &ash::Device, bytes: &[u8]) {
         assert!(bytes.len() as u64 <= self.size);
         unsafe {
-            let ptr = device
-                .map_memory(self.memory, 0, self.size, vk::MemoryMapFlags::empty())
-                .expect("map host buffer");
+            let ptr =
+                device.map_memory(self.memory, 0, self.size, vk::MemoryMapFlags::empty()).expect("map host buffer");
             std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.cast::<u8>(), bytes.len());
             device.unmap_memory(self.memory);
         }
@@ -691,9 +543,8 @@ impl HostBuffer {
         assert!(len as u64 <= self.size);
         let mut out = vec![0u8; len];
         unsafe {
-            let ptr = device
-                .map_memory(self.memory, 0, self.size, vk::MemoryMapFlags::empty())
-                .expect("map host buffer");
+            let ptr =
+                device.map_memory(self.memory, 0, self.size, vk::MemoryMapFlags::empty()).expect("map host buffer");
             std::ptr::copy_nonoverlapping(ptr.cast::<u8>(), out.as_mut_ptr(), len);
             device.unmap_memory(self.memory);
         }

@@ -27,18 +27,8 @@ impl Mesh {
     pub fn append(&mut self, other: &Mesh, transform: Mat4) {
         let base = self.positions.len() as u32;
         let normal_matrix = glam::Mat3::from_mat4(transform).inverse().transpose();
-        self.positions.extend(
-            other
-                .positions
-                .iter()
-                .map(|&p| transform.transform_point3(p)),
-        );
-        self.normals.extend(
-            other
-                .normals
-                .iter()
-                .map(|&n| (normal_matrix * n).normalize_or_zero()),
-        );
+        self.positions.extend(other.positions.iter().map(|&p| transform.transform_point3(p)));
+        self.normals.extend(other.normals.iter().map(|&n| (normal_matrix * n).normalize_or_zero()));
         self.indices.extend(other.indices.iter().map(|&i| i + base));
     }
 
@@ -49,10 +39,9 @@ impl Mesh {
 
     /// Axis-aligned bounds (min, max).
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        self.positions.iter().fold(
-            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
-            |(lo, hi), &p| (lo.min(p), hi.max(p)),
-        )
+        self.positions
+            .iter()
+            .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), &p| (lo.min(p), hi.max(p)))
     }
 }
 
@@ -74,17 +63,9 @@ impl GpuMesh {
             .flat_map(f32::to_le_bytes)
             .collect();
         let index_bytes: Vec<u8> = mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
-        let vertices = HostBuffer::new(
-            h,
-            vertex_bytes.len() as u64,
-            vk::BufferUsageFlags::VERTEX_BUFFER,
-        )?;
+        let vertices = HostBuffer::new(h, vertex_bytes.len() as u64, vk::BufferUsageFlags::VERTEX_BUFFER)?;
         vertices.write(&h.device, &vertex_bytes);
-        let indices = match HostBuffer::new(
-            h,
-            index_bytes.len() as u64,
-            vk::BufferUsageFlags::INDEX_BUFFER,
-        ) {
+        let indices = match HostBuffer::new(h, index_bytes.len() as u64, vk::BufferUsageFlags::INDEX_BUFFER) {
             Ok(b) => b,
             Err(e) => {
                 vertices.destroy(&h.device);
@@ -92,11 +73,7 @@ impl GpuMesh {
             }
         };
         indices.write(&h.device, &index_bytes);
-        Ok(Self {
-            vertices,
-            indices,
-            index_count: mesh.indices.len() as u32,
-        })
+        Ok(Self { vertices, indices, index_count: mesh.indices.len() as u32 })
     }
 
     /// Frees the buffers.
@@ -153,43 +130,24 @@ fn graphics_pipeline(
     depth_compare: Option<vk::CompareOp>,
 ) -> Result<Pipeline> {
     let set_layout = unsafe {
-        device.create_descriptor_set_layout(
-            &vk::DescriptorSetLayoutCreateInfo::default().bindings(set_bindings),
-            None,
-        )
+        device.create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(set_bindings), None)
     }
     .vk("vkCreateDescriptorSetLayout")?;
-    let ranges = [vk::PushConstantRange {
-        stage_flags: vk::ShaderStageFlags::ALL_GRAPHICS,
-        offset: 0,
-        size: push_size,
-    }];
+    let ranges =
+        [vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::ALL_GRAPHICS, offset: 0, size: push_size }];
     let set_layouts = [set_layout];
-    let layout_info = vk::PipelineLayoutCreateInfo::default()
-        .set_layouts(&set_layouts)
-        .push_constant_ranges(&ranges);
-    let layout = unsafe { device.create_pipeline_layout(&layout_info, None) }
-        .vk("vkCreatePipelineLayout")?;
-    let module = |code: &[u32]| unsafe {
-        device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(code), None)
-    };
+    let layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts).push_constant_ranges(&ranges);
+    let layout = unsafe { device.create_pipeline_layout(&layout_info, None) }.vk("vkCreatePipelineLayout")?;
+    let module =
+        |code: &[u32]| unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(code), None) };
     let vs = module(shaders.0).vk("vkCreateShaderModule")?;
     let fs = module(shaders.1).vk("vkCreateShaderModule")?;
     let stages = [
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::VERTEX)
-            .module(vs)
-            .name(c"main"),
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::FRAGMENT)
-            .module(fs)
-            .name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vs).name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(fs).name(c"main"),
     ];
-    let bindings = [vk::VertexInputBindingDescription {
-        binding: 0,
-        stride: 24,
-        input_rate: vk::VertexInputRate::VERTEX,
-    }];
+    let bindings =
+        [vk::VertexInputBindingDescription { binding: 0, stride: 24, input_rate: vk::VertexInputRate::VERTEX }];
     let attributes = [
         vk::VertexInputAttributeDescription {
             location: 0,
@@ -211,30 +169,27 @@ fn graphics_pipeline(
     } else {
         vk::PipelineVertexInputStateCreateInfo::default()
     };
-    let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-    let viewport = vk::PipelineViewportStateCreateInfo::default()
-        .viewport_count(1)
-        .scissor_count(1);
+    let input_assembly =
+        vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
     let raster = vk::PipelineRasterizationStateCreateInfo::default()
         .polygon_mode(vk::PolygonMode::FILL)
         .cull_mode(vk::CullModeFlags::NONE)
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
-    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let multisample =
+        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(depth_compare.is_some())
         .depth_write_enable(depth_compare.is_some())
         .depth_compare_op(depth_compare.unwrap_or(vk::CompareOp::ALWAYS));
-    let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
-        .color_write_mask(vk::ColorComponentFlags::RGBA)];
+    let blend_attachments =
+        [vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)];
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
     let color_formats = [color_format];
-    let mut rendering =
-        vk::PipelineRenderingCreateInfo::default().color_attachment_formats(&color_formats);
+    let mut rendering = vk::PipelineRenderingCreateInfo::default().color_attachment_formats(&color_formats);
     if depth_compare.is_some() {
         rendering = rendering.depth_attachment_format(DEPTH_FORMAT);
     }
@@ -250,21 +205,13 @@ fn graphics_pipeline(
         .color_blend_state(&blend)
         .dynamic_state(&dynamic)
         .layout(layout);
-    let result =
-        unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
+    let result = unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
     unsafe {
         device.destroy_shader_module(vs, None);
         device.destroy_shader_module(fs, None);
     }
-    let pipeline = result.map_err(|(_, result)| crate::Error::Vulkan {
-        call: "vkCreateGraphicsPipelines",
-        result,
-    })?[0];
-    Ok(Pipeline {
-        pipeline,
-        layout,
-        set_layout,
-    })
+    let pipeline = result.map_err(|(_, result)| crate::Error::Vulkan { call: "vkCreateGraphicsPipelines", result })?[0];
+    Ok(Pipeline { pipeline, layout, set_layout })
 }
 
 fn set_viewport(device: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
@@ -278,14 +225,7 @@ fn set_viewport(device: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent
     };
     unsafe {
         device.cmd_set_viewport(cmd, 0, &[viewport]);
-        device.cmd_set_scissor(
-            cmd,
-            0,
-            &[vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent,
-            }],
-        );
+        device.cmd_set_scissor(cmd, 0, &[vk::Rect2D { offset: vk::Offset2D::default(), extent }]);
     }
 }
 
@@ -304,11 +244,7 @@ pub struct GBufferPass {
 impl GBufferPass {
     /// Pipeline and images for `extent`; `reverse_z` clears depth to 0 and tests GREATER.
     pub fn new(h: &Harness, extent: vk::Extent2D, reverse_z: bool) -> Result<Self> {
-        let compare = if reverse_z {
-            vk::CompareOp::GREATER
-        } else {
-            vk::CompareOp::LESS
-        };
+        let compare = if reverse_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS };
         let pipeline = graphics_pipeline(
             &h.device,
             (crate::shaders::GBUFFER_VERT, crate::shaders::GBUFFER_FRAG),
@@ -319,16 +255,8 @@ impl GBufferPass {
             Some(compare),
         )?;
         let sampled = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC;
-        let depth = h.create_image(
-            DEPTH_FORMAT,
-            extent,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | sampled,
-        )?;
-        let normal = h.create_image(
-            NORMAL_FORMAT,
-            extent,
-            vk::ImageUsageFlags::COLOR_ATTACHMENT | sampled,
-        )?;
+        let depth = h.create_image(DEPTH_FORMAT, extent, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | sampled)?;
+        let normal = h.create_image(NORMAL_FORMAT, extent, vk::ImageUsageFlags::COLOR_ATTACHMENT | sampled)?;
         Ok(Self {
             pipeline,
             depth,
@@ -345,13 +273,7 @@ impl GBufferPass {
     }
 
     /// Records the pass: clears, draws `mesh` seen by `camera`.
-    pub fn record(
-        &mut self,
-        device: &ash::Device,
-        cmd: vk::CommandBuffer,
-        mesh: &GpuMesh,
-        camera: &Camera,
-    ) {
+    pub fn record(&mut self, device: &ash::Device, cmd: vk::CommandBuffer, mesh: &GpuMesh, camera: &Camera) {
         let extent = self.extent();
         gpu::cmd_barriers(
             device,
@@ -360,19 +282,13 @@ impl GBufferPass {
                 gpu::image_barrier(
                     self.depth.image,
                     vk::ImageAspectFlags::DEPTH,
-                    ImageAccess {
-                        layout: vk::ImageLayout::UNDEFINED,
-                        ..self.depth_access
-                    },
+                    ImageAccess { layout: vk::ImageLayout::UNDEFINED, ..self.depth_access },
                     ImageAccess::DEPTH_ATTACHMENT,
                 ),
                 gpu::image_barrier(
                     self.normal.image,
                     vk::ImageAspectFlags::COLOR,
-                    ImageAccess {
-                        layout: vk::ImageLayout::UNDEFINED,
-                        ..self.normal_access
-                    },
+                    ImageAccess { layout: vk::ImageLayout::UNDEFINED, ..self.normal_access },
                     ImageAccess::COLOR_ATTACHMENT,
                 ),
             ],
@@ -382,32 +298,21 @@ impl GBufferPass {
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                color: vk::ClearColorValue { float32: [0.0; 4] },
-            })];
+            .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } })];
         let depth = vk::RenderingAttachmentInfo::default()
             .image_view(self.depth.view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::STORE)
             .clear_value(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: if self.reverse_z { 0.0 } else { 1.0 },
-                    stencil: 0,
-                },
+                depth_stencil: vk::ClearDepthStencilValue { depth: if self.reverse_z { 0.0 } else { 1.0 }, stencil: 0 },
             });
         let rendering = vk::RenderingInfo::default()
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent,
-            })
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
             .layer_count(1)
             .color_attachments(&color)
             .depth_attachment(&depth);
-        let push: [[f32; 16]; 2] = [
-            (camera.projection * camera.view).to_cols_array(),
-            camera.view.to_cols_array(),
-        ];
+        let push: [[f32; 16]; 2] = [(camera.projection * camera.view).to_cols_array(), camera.view.to_cols_array()];
         unsafe {
             device.cmd_begin_rendering(cmd, &rendering);
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.pipeline);
@@ -429,12 +334,7 @@ impl GBufferPass {
     }
 
     /// The module's inputs for this frame: the images in the state the pass left them.
-    pub fn inputs(
-        &self,
-        frame_index: usize,
-        camera: Camera,
-        previous_camera: Option<Camera>,
-    ) -> FrameInputs {
+    pub fn inputs(&self, frame_index: usize, camera: Camera, previous_camera: Option<Camera>) -> FrameInputs {
         FrameInputs {
             frame_index,
             depth: InputImage {
@@ -443,12 +343,12 @@ impl GBufferPass {
                 format: DEPTH_FORMAT,
                 last_access: self.depth_access,
             },
-            normal: InputImage {
+            normal: Some(InputImage {
                 image: self.normal.image,
                 view: self.normal.view,
                 format: NORMAL_FORMAT,
                 last_access: self.normal_access,
-            },
+            }),
             camera,
             previous_camera,
         }
@@ -500,8 +400,8 @@ impl LitPass {
     /// Pipeline and image for `extent`.
     pub fn new(h: &Harness, extent: vk::Extent2D) -> Result<Self> {
         let device = &h.device;
-        let sampler = unsafe { device.create_sampler(&vk::SamplerCreateInfo::default(), None) }
-            .vk("vkCreateSampler")?;
+        let sampler =
+            unsafe { device.create_sampler(&vk::SamplerCreateInfo::default(), None) }.vk("vkCreateSampler")?;
         let samplers = [sampler];
         let binding = |i| {
             vk::DescriptorSetLayoutBinding::default()
@@ -520,26 +420,14 @@ impl LitPass {
             false,
             None,
         )?;
-        let pool = gpu::create_descriptor_pool(
-            device,
-            1,
-            &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2)],
-        )?;
+        let pool = gpu::create_descriptor_pool(device, 1, &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2)])?;
         let set = gpu::allocate_set(device, pool, pipeline.set_layout)?;
         let image = h.create_image(
             LIT_FORMAT,
             extent,
             vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
         )?;
-        Ok(Self {
-            pipeline,
-            sampler,
-            pool,
-            set,
-            bound: None,
-            image,
-            image_access: ImageAccess::UNDEFINED,
-        })
+        Ok(Self { pipeline, sampler, pool, set, bound: None, image, image_access: ImageAccess::UNDEFINED })
     }
 
     /// Records the composite after the module: `ao` must be in FRAGMENT_SAMPLED (the module's
@@ -561,11 +449,7 @@ impl LitPass {
                 view,
                 layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
             };
-            gpu::write_image_descriptors(
-                device,
-                self.set,
-                &[sampled(0, ao), sampled(1, normal.view)],
-            );
+            gpu::write_image_descriptors(device, self.set, &[sampled(0, ao), sampled(1, normal.view)]);
             self.bound = Some((ao, normal.view));
         }
         let extent = self.image.extent;
@@ -576,10 +460,7 @@ impl LitPass {
                 gpu::image_barrier(
                     self.image.image,
                     vk::ImageAspectFlags::COLOR,
-                    ImageAccess {
-                        layout: vk::ImageLayout::UNDEFINED,
-                        ..self.image_access
-                    },
+                    ImageAccess { layout: vk::ImageLayout::UNDEFINED, ..self.image_access },
                     ImageAccess::COLOR_ATTACHMENT,
                 ),
                 gpu::image_barrier(
@@ -597,10 +478,7 @@ impl LitPass {
             .load_op(vk::AttachmentLoadOp::DONT_CARE)
             .store_op(vk::AttachmentStoreOp::STORE)];
         let rendering = vk::RenderingInfo::default()
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent,
-            })
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent })
             .layer_count(1)
             .color_attachments(&color);
         let push = [

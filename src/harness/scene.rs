@@ -27,23 +27,16 @@ pub struct SceneError {
 
 /// Loads `path`.
 pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
-    let fail = |message: String| SceneError {
-        path: path.to_path_buf(),
-        message,
-    };
+    let fail = |message: String| SceneError { path: path.to_path_buf(), message };
     let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-    let gltf =
-        gltf::Gltf::from_slice(&bytes).map_err(|e| fail(format!("not a valid glTF file: {e}")))?;
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| fail(format!("not a valid glTF file: {e}")))?;
     let buffers = load_buffers(path, &gltf).map_err(fail)?;
     let scene = gltf
         .document
         .default_scene()
         .or_else(|| gltf.document.scenes().next())
         .ok_or_else(|| fail("the file has no scene".into()))?;
-    let mut out = LoadedScene {
-        mesh: Mesh::default(),
-        cameras: Vec::new(),
-    };
+    let mut out = LoadedScene { mesh: Mesh::default(), cameras: Vec::new() };
     for node in scene.nodes() {
         visit(&node, Mat4::IDENTITY, &buffers, &mut out, 0).map_err(fail)?;
     }
@@ -66,9 +59,8 @@ fn visit(
     let transform = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
     if let Some(mesh) = node.mesh() {
         for primitive in mesh.primitives() {
-            let part = read_primitive(&primitive, buffers).map_err(|e| {
-                format!("mesh {} primitive {}: {e}", mesh.index(), primitive.index())
-            })?;
+            let part = read_primitive(&primitive, buffers)
+                .map_err(|e| format!("mesh {} primitive {}: {e}", mesh.index(), primitive.index()))?;
             out.mesh.append(&part, transform);
         }
     }
@@ -87,11 +79,7 @@ fn visit(
 
 fn read_primitive(primitive: &gltf::Primitive, buffers: &[Vec<u8>]) -> Result<Mesh, String> {
     let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-    let positions: Vec<Vec3> = reader
-        .read_positions()
-        .ok_or("no POSITION attribute")?
-        .map(Vec3::from_array)
-        .collect();
+    let positions: Vec<Vec3> = reader.read_positions().ok_or("no POSITION attribute")?.map(Vec3::from_array).collect();
     let count = positions.len() as u32;
     let raw: Vec<u32> = match reader.read_indices() {
         Some(indices) => indices.into_u32().collect(),
@@ -104,22 +92,10 @@ fn read_primitive(primitive: &gltf::Primitive, buffers: &[Vec<u8>]) -> Result<Me
     let indices: Vec<u32> = match primitive.mode() {
         Mode::Triangles => raw.chunks_exact(3).flatten().copied().collect(),
         Mode::TriangleStrip => (2..raw.len())
-            .flat_map(|i| {
-                if i % 2 == 0 {
-                    [raw[i - 2], raw[i - 1], raw[i]]
-                } else {
-                    [raw[i - 1], raw[i - 2], raw[i]]
-                }
-            })
+            .flat_map(|i| if i % 2 == 0 { [raw[i - 2], raw[i - 1], raw[i]] } else { [raw[i - 1], raw[i - 2], raw[i]] })
             .collect(),
-        Mode::TriangleFan => (2..raw.len())
-            .flat_map(|i| [raw[0], raw[i - 1], raw[i]])
-            .collect(),
-        other => {
-            return Err(format!(
-                "{other:?} primitives are not triangles; AO needs surfaces"
-            ))
-        }
+        Mode::TriangleFan => (2..raw.len()).flat_map(|i| [raw[0], raw[i - 1], raw[i]]).collect(),
+        other => return Err(format!("{other:?} primitives are not triangles; AO needs surfaces")),
     };
     let normals = match reader.read_normals() {
         Some(n) => {
@@ -131,11 +107,7 @@ fn read_primitive(primitive: &gltf::Primitive, buffers: &[Vec<u8>]) -> Result<Me
         }
         None => generate_normals(&positions, &indices),
     };
-    Ok(Mesh {
-        positions,
-        normals,
-        indices,
-    })
+    Ok(Mesh { positions, normals, indices })
 }
 
 /// Normalises the file's normals; zero or non-finite ones (seen in real files) are replaced by
@@ -146,11 +118,7 @@ fn repair_normals(normals: Vec<Vec3>, positions: &[Vec3], indices: &[u32]) -> Ve
         return normals.into_iter().map(Vec3::normalize).collect();
     }
     let generated = generate_normals(positions, indices);
-    normals
-        .into_iter()
-        .zip(generated)
-        .map(|(n, g)| if broken(&n) { g } else { n.normalize() })
-        .collect()
+    normals.into_iter().zip(generated).map(|(n, g)| if broken(&n) { g } else { n.normalize() }).collect()
 }
 
 /// Area-weighted vertex normals of an indexed triangle list. Where the faces around a vertex
@@ -159,11 +127,7 @@ pub fn generate_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
     let mut sums = vec![Vec3::ZERO; positions.len()];
     let mut largest = vec![Vec3::ZERO; positions.len()];
     for t in indices.chunks_exact(3) {
-        let (a, b, c) = (
-            positions[t[0] as usize],
-            positions[t[1] as usize],
-            positions[t[2] as usize],
-        );
+        let (a, b, c) = (positions[t[0] as usize], positions[t[1] as usize], positions[t[2] as usize]);
         let n = (b - a).cross(c - a);
         for &i in t {
             sums[i as usize] += n;
@@ -189,15 +153,10 @@ fn load_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, String> 
     let mut out = Vec::new();
     for buffer in gltf.document.buffers() {
         let data = match buffer.source() {
-            gltf::buffer::Source::Bin => gltf
-                .blob
-                .clone()
-                .ok_or("buffer refers to a missing GLB binary chunk")?,
+            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or("buffer refers to a missing GLB binary chunk")?,
             gltf::buffer::Source::Uri(uri) => {
                 if let Some(rest) = uri.strip_prefix("data:") {
-                    let (_, encoded) = rest
-                        .split_once(";base64,")
-                        .ok_or("data URI is not base64")?;
+                    let (_, encoded) = rest.split_once(";base64,").ok_or("data URI is not base64")?;
                     decode_base64(encoded).ok_or("invalid base64 in a data URI")?
                 } else {
                     let file = path.parent().unwrap_or(Path::new(".")).join(uri);
@@ -229,11 +188,7 @@ fn decode_base64(s: &str) -> Option<Vec<u8>> {
     };
     let mut out = Vec::with_capacity(s.len() * 3 / 4);
     let (mut acc, mut bits) = (0u32, 0);
-    for &c in s
-        .as_bytes()
-        .iter()
-        .filter(|c| !c.is_ascii_whitespace() && **c != b'=')
-    {
+    for &c in s.as_bytes().iter().filter(|c| !c.is_ascii_whitespace() && **c != b'=') {
         acc = (acc << 6) | u32::from(value(c)?);
         bits += 6;
         if bits >= 8 {

@@ -103,10 +103,7 @@ pub fn raycast(scene: &[Prim], camera: &Camera, w: u32, h: u32, sky_depth: f32) 
         for x in 0..w as i32 {
             let dir_eye = fc.eye_position([x, y], 1, 1.0); // z = -1
             let dir = inv_view.transform_vector3(dir_eye);
-            let nearest = scene
-                .iter()
-                .filter_map(|p| hit(p, eye, dir))
-                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let nearest = scene.iter().filter_map(|p| hit(p, eye, dir)).min_by(|a, b| a.0.total_cmp(&b.0));
             match nearest {
                 // t along a direction with eye z = -1 is the eye depth itself.
                 Some((t, n)) => {
@@ -122,21 +119,7 @@ pub fn raycast(scene: &[Prim], camera: &Camera, w: u32, h: u32, sky_depth: f32) 
             }
         }
     }
-    GBuffer {
-        width: w,
-        height: h,
-        depth,
-        normal,
-    }
-}
-
-/// The normals as R16G16B16A16_SFLOAT texels.
-pub fn normal_texels(g: &GBuffer) -> Vec<u8> {
-    g.normal
-        .iter()
-        .flat_map(|n| [n.x, n.y, n.z, 1.0])
-        .flat_map(|v| f32_to_f16(v).to_le_bytes())
-        .collect()
+    GBuffer { width: w, height: h, depth, normal }
 }
 
 /// A simple deterministic generator for random scenes.
@@ -144,10 +127,7 @@ pub struct Rng(pub u64);
 impl Rng {
     /// Uniform in [0, 1).
     pub fn next_f32(&mut self) -> f32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((self.0 >> 40) as f32) / (1u64 << 24) as f32
     }
 }
@@ -158,74 +138,42 @@ pub type NamedScene = (&'static str, Vec<Prim>, Vec3, Vec3);
 /// The synthetic scenes of the pass tests: a tilted plane, an inner corner, a step edge, a sphere
 /// on a plane and a height field of boxes with sky around it.
 pub fn named_scenes() -> Vec<NamedScene> {
-    let floor = Prim::Plane {
-        point: Vec3::ZERO,
-        normal: Vec3::Y,
-    };
+    let floor = Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y };
     let mut height_field = vec![floor];
     let mut rng = Rng(42);
     for i in 0..8 {
         for j in 0..8 {
             let h = rng.next_f32() * 1.5;
             let (x, z) = (i as f32 - 4.0, j as f32 - 4.0);
-            height_field.push(Prim::Cuboid {
-                min: Vec3::new(x, 0.0, z),
-                max: Vec3::new(x + 1.0, h, z + 1.0),
-            });
+            height_field.push(Prim::Cuboid { min: Vec3::new(x, 0.0, z), max: Vec3::new(x + 1.0, h, z + 1.0) });
         }
     }
     vec![
         (
             "tilted plane",
-            vec![Prim::Plane {
-                point: Vec3::ZERO,
-                normal: Vec3::new(0.3, 1.0, 0.2).normalize(),
-            }],
+            vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::new(0.3, 1.0, 0.2).normalize() }],
             Vec3::new(0.0, 3.0, 6.0),
             Vec3::ZERO,
         ),
         (
             "inner corner",
-            vec![
-                floor,
-                Prim::Plane {
-                    point: Vec3::ZERO,
-                    normal: Vec3::Z,
-                },
-            ],
+            vec![floor, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }],
             Vec3::new(1.0, 2.5, 5.0),
             Vec3::new(0.0, 0.5, 0.0),
         ),
         (
             "step edge",
-            vec![
-                floor,
-                Prim::Cuboid {
-                    min: Vec3::new(-10.0, 0.0, -10.0),
-                    max: Vec3::new(0.0, 0.7, 10.0),
-                },
-            ],
+            vec![floor, Prim::Cuboid { min: Vec3::new(-10.0, 0.0, -10.0), max: Vec3::new(0.0, 0.7, 10.0) }],
             Vec3::new(2.0, 3.0, 5.0),
             Vec3::ZERO,
         ),
         (
             "sphere on plane",
-            vec![
-                floor,
-                Prim::Sphere {
-                    center: Vec3::new(0.0, 1.0, 0.0),
-                    radius: 1.0,
-                },
-            ],
+            vec![floor, Prim::Sphere { center: Vec3::new(0.0, 1.0, 0.0), radius: 1.0 }],
             Vec3::new(0.0, 2.0, 5.0),
             Vec3::new(0.0, 0.5, 0.0),
         ),
-        (
-            "height field with sky",
-            height_field,
-            Vec3::new(5.0, 4.0, 6.0),
-            Vec3::new(0.0, 0.0, -2.0),
-        ),
+        ("height field with sky", height_field, Vec3::new(5.0, 4.0, 6.0), Vec3::new(0.0, 0.0, -2.0)),
     ]
 }
 
@@ -233,34 +181,16 @@ pub fn named_scenes() -> Vec<NamedScene> {
 /// spheres, seen from inside so that every pixel is a surface (no sky to skip). Radius of
 /// influence around 1 unit suits it.
 pub fn courtyard() -> NamedScene {
-    let mut prims = vec![Prim::Plane {
-        point: Vec3::ZERO,
-        normal: Vec3::Y,
-    }];
+    let mut prims = vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y }];
     let wall = |min: Vec3, max: Vec3| Prim::Cuboid { min, max };
-    prims.push(wall(
-        Vec3::new(-12.0, 0.0, -12.5),
-        Vec3::new(12.0, 30.0, -12.0),
-    ));
-    prims.push(wall(
-        Vec3::new(-12.0, 0.0, 12.0),
-        Vec3::new(12.0, 30.0, 12.5),
-    ));
-    prims.push(wall(
-        Vec3::new(-12.5, 0.0, -12.0),
-        Vec3::new(-12.0, 30.0, 12.0),
-    ));
-    prims.push(wall(
-        Vec3::new(12.0, 0.0, -12.0),
-        Vec3::new(12.5, 30.0, 12.0),
-    ));
+    prims.push(wall(Vec3::new(-12.0, 0.0, -12.5), Vec3::new(12.0, 30.0, -12.0)));
+    prims.push(wall(Vec3::new(-12.0, 0.0, 12.0), Vec3::new(12.0, 30.0, 12.5)));
+    prims.push(wall(Vec3::new(-12.5, 0.0, -12.0), Vec3::new(-12.0, 30.0, 12.0)));
+    prims.push(wall(Vec3::new(12.0, 0.0, -12.0), Vec3::new(12.5, 30.0, 12.0)));
     for i in 0..6 {
         let z = -10.0 + i as f32 * 4.0;
         for x in [-8.0, 8.0] {
-            prims.push(wall(
-                Vec3::new(x - 0.5, 0.0, z - 0.5),
-                Vec3::new(x + 0.5, 8.0, z + 0.5),
-            ));
+            prims.push(wall(Vec3::new(x - 0.5, 0.0, z - 0.5), Vec3::new(x + 0.5, 8.0, z + 0.5)));
         }
     }
     let mut rng = Rng(7);
@@ -270,16 +200,8 @@ pub fn courtyard() -> NamedScene {
         if rng.next_f32() < 0.5 {
             prims.push(wall(Vec3::new(x, 0.0, z), Vec3::new(x + s, s, z + s)));
         } else {
-            prims.push(Prim::Sphere {
-                center: Vec3::new(x, s, z),
-                radius: s,
-            });
+            prims.push(Prim::Sphere { center: Vec3::new(x, s, z), radius: s });
         }
     }
-    (
-        "courtyard",
-        prims,
-        Vec3::new(-3.0, 3.0, 10.0),
-        Vec3::new(2.0, 1.0, -6.0),
-    )
+    ("courtyard", prims, Vec3::new(-3.0, 3.0, 10.0), Vec3::new(2.0, 1.0, -6.0))
 }

@@ -32,11 +32,6 @@ pub(crate) fn write_images(
     gpu::write_image_descriptors(
         device,
         set,
-        &[
-            storage(1, chain),
-            storage(2, coarser_chain),
-            storage(3, coarser_ao),
-            storage(4, level_ao),
-        ],
+        &[storage(1, chain), storage(2, coarser_chain), storage(3, coarser_ao), storage(4, level_ao)],
     );
 }

@@ -21,11 +21,6 @@ pub(crate) fn pipeline(device: &ash::Device, sampler: vk::Sampler) -> Result<Com
 
 /// Binds the module's images: `src` is the finer chain level (a dummy for level 1), `dst` the
 /// level written.
-pub(crate) fn write_images(
-    device: &ash::Device,
-    set: vk::DescriptorSet,
-    src: vk::ImageView,
-    dst: vk::ImageView,
-) {
+pub(crate) fn write_images(device: &ash::Device, set: vk::DescriptorSet, src: vk::ImageView, dst: vk::ImageView) {
     gpu::write_image_descriptors(device, set, &[storage(3, src), storage(4, dst)]);
 }

@@ -13,15 +13,7 @@ pub(crate) fn pipeline(device: &ash::Device, sampler: vk::Sampler) -> Result<Com
     ComputePipeline::new(
         device,
         crate::shaders::AO_FINEST_COMP,
-        &[
-            UNIFORM,
-            SAMPLED,
-            SAMPLED,
-            STORAGE,
-            STORAGE,
-            (vk::DescriptorType::STORAGE_IMAGE, 2),
-            STORAGE,
-        ],
+        &[UNIFORM, SAMPLED, SAMPLED, STORAGE, STORAGE, (vk::DescriptorType::STORAGE_IMAGE, 2), STORAGE],
         std::mem::size_of::<crate::frame::LevelPush>() as u32,
         Some(sampler),
     )
@@ -36,10 +28,7 @@ pub(crate) fn write_images(
     history: [vk::ImageView; 2],
     output: vk::ImageView,
 ) {
-    let history_descriptor = |i: usize| ImageDescriptor {
-        array_element: i as u32,
-        ..storage(5, history[i])
-    };
+    let history_descriptor = |i: usize| ImageDescriptor { array_element: i as u32, ..storage(5, history[i]) };
     gpu::write_image_descriptors(
         device,
         set,

@@ -22,8 +22,7 @@ pub(crate) const UNIFORM: (vk::DescriptorType, u32) = (vk::DescriptorType::UNIFO
 /// A storage image binding.
 pub(crate) const STORAGE: (vk::DescriptorType, u32) = (vk::DescriptorType::STORAGE_IMAGE, 1);
 /// An engine input, fetched through the module's immutable nearest sampler.
-pub(crate) const SAMPLED: (vk::DescriptorType, u32) =
-    (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1);
+pub(crate) const SAMPLED: (vk::DescriptorType, u32) = (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1);
 
 /// A storage-image descriptor for an image in GENERAL.
 pub(crate) fn storage(binding: u32, view: vk::ImageView) -> crate::gpu::ImageDescriptor {

@@ -12,18 +12,9 @@ pub fn poisson_disk() -> &'static [Vec2] {
     DISK.get_or_init(|| {
         include_str!("../../glsl/poisson.glsl")
             .lines()
-            .filter_map(|l| {
-                l.trim()
-                    .strip_prefix("vec2(")?
-                    .split(')')
-                    .next()
-                    .map(str::to_owned)
-            })
+            .filter_map(|l| l.trim().strip_prefix("vec2(")?.split(')').next().map(str::to_owned))
             .map(|pair| {
-                let v: Vec<f32> = pair
-                    .split(',')
-                    .map(|s| s.trim().parse().expect("poisson number"))
-                    .collect();
+                let v: Vec<f32> = pair.split(',').map(|s| s.trim().parse().expect("poisson number")).collect();
                 Vec2::new(v[0], v[1])
             })
             .collect()
@@ -93,16 +84,7 @@ pub fn ao_grid(fc: &FrameConstants, level: &ChainLevel, p: [i32; 2], d: f32, n: 
             if ox.abs() as f32 > r {
                 continue;
             }
-            ao_sample(
-                fc,
-                &depth_at,
-                [p[0] + ox, p[1] + oy],
-                extent,
-                level.scale,
-                pos,
-                n,
-                &mut acc,
-            );
+            ao_sample(fc, &depth_at, [p[0] + ox, p[1] + oy], extent, level.scale, pos, n, &mut acc);
         }
     }
     average(acc)
@@ -110,15 +92,7 @@ pub fn ao_grid(fc: &FrameConstants, level: &ChainLevel, p: [i32; 2], d: f32, n: 
 
 /// (AO, sample count) at a full-resolution texel: the Poisson disk scaled by the radius.
 /// `depth` holds eye depths of the whole level.
-pub fn ao_poisson(
-    fc: &FrameConstants,
-    depth: &[f32],
-    w: i32,
-    h: i32,
-    p: [i32; 2],
-    d: f32,
-    n: Vec3,
-) -> [f32; 2] {
+pub fn ao_poisson(fc: &FrameConstants, depth: &[f32], w: i32, h: i32, p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
     if d == 0.0 {
         return [0.0; 2];
     }
@@ -127,10 +101,7 @@ pub fn ao_poisson(
     let depth_at = |q: [i32; 2]| depth[(q[1] * w + q[0]) as usize];
     let mut acc = [0.0; 2];
     for offset in poisson_disk() {
-        let q = [
-            (p[0] as f32 + 0.5 + offset.x * r).floor() as i32,
-            (p[1] as f32 + 0.5 + offset.y * r).floor() as i32,
-        ];
+        let q = [(p[0] as f32 + 0.5 + offset.x * r).floor() as i32, (p[1] as f32 + 0.5 + offset.y * r).floor() as i32];
         if q == p {
             continue;
         }

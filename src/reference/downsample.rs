@@ -11,16 +11,10 @@ pub fn downsample_first(fc: &FrameConstants, g: &GBuffer) -> ChainLevel {
 
 /// The next level from a chain level.
 pub fn downsample(fc: &FrameConstants, src: &ChainLevel) -> ChainLevel {
-    downsample_with(
-        fc,
-        src.width,
-        src.height,
-        src.scale.trailing_zeros() + 1,
-        |p| {
-            let i = src.index(p);
-            (src.depth[i], decode_normal(src.normal[i]))
-        },
-    )
+    downsample_with(fc, src.width, src.height, src.scale.trailing_zeros() + 1, |p| {
+        let i = src.index(p);
+        (src.depth[i], decode_normal(src.normal[i]))
+    })
 }
 
 fn downsample_with(
@@ -38,10 +32,7 @@ fn downsample_with(
             let mut z = [0.0f32; 4];
             let mut n = [Vec3::ZERO; 4];
             for k in 0..4 {
-                let c = [
-                    (2 * x + (k & 1)).min(src_w as i32 - 1),
-                    (2 * y + (k >> 1)).min(src_h as i32 - 1),
-                ];
+                let c = [(2 * x + (k & 1)).min(src_w as i32 - 1), (2 * y + (k >> 1)).min(src_h as i32 - 1)];
                 let (d, nn) = child(c);
                 z[k as usize] = if d == 0.0 { f32::INFINITY } else { d };
                 n[k as usize] = nn;
@@ -54,14 +45,7 @@ fn downsample_with(
             }
             let (mut d, nn) = if z[3] - z[0] <= fc.ao_params[2] {
                 let sum = n[1] + n[2];
-                (
-                    0.5 * (z[1] + z[2]),
-                    if sum.dot(sum) > 1e-12 {
-                        sum.normalize()
-                    } else {
-                        n[1]
-                    },
-                )
+                (0.5 * (z[1] + z[2]), if sum.dot(sum) > 1e-12 { sum.normalize() } else { n[1] })
             } else {
                 (z[1], n[1])
             };
@@ -72,11 +56,5 @@ fn downsample_with(
             normal.push(encode_normal(nn));
         }
     }
-    ChainLevel {
-        width: w,
-        height: h,
-        scale: 1 << level,
-        depth,
-        normal,
-    }
+    ChainLevel { width: w, height: h, scale: 1 << level, depth, normal }
 }

@@ -33,10 +33,7 @@ pub fn encode_normal(n: Vec3) -> u32 {
     let e = if n.z >= 0.0 {
         Vec2::new(n.x, n.y)
     } else {
-        Vec2::new(
-            (1.0 - n.y.abs()) * sign_not_negative(n.x),
-            (1.0 - n.x.abs()) * sign_not_negative(n.y),
-        )
+        Vec2::new((1.0 - n.y.abs()) * sign_not_negative(n.x), (1.0 - n.x.abs()) * sign_not_negative(n.y))
     };
     pack_snorm16(e.x) | (pack_snorm16(e.y) << 16)
 }
@@ -101,8 +98,7 @@ pub fn f16_to_f32(h: u16) -> f32 {
         0 if mant == 0 => sign,
         0 => {
             // Subnormal: value = mant * 2^-24.
-            return f32::from_bits(sign)
-                + (mant as f32) * (1.0 / 16_777_216.0) * if sign != 0 { -1.0 } else { 1.0 };
+            return f32::from_bits(sign) + (mant as f32) * (1.0 / 16_777_216.0) * if sign != 0 { -1.0 } else { 1.0 };
         }
         0x1F => sign | 0x7F80_0000 | (mant << 13),
         _ => sign | ((exp + 127 - 15) << 23) | (mant << 13),

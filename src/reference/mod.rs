@@ -18,7 +18,7 @@ pub use encoding::{decode_normal, encode_normal, f16_round, f16_to_f32, f32_to_f
 pub use temporal::{history_ao, history_depth, pack_history, temporal_blend};
 pub use upsample::{combine, upsample_coarser};
 
-use crate::frame::FrameConstants;
+use crate::frame::{FrameConstants, NORMALS_FROM_DEPTH};
 use glam::Vec3;
 
 /// The engine's G-buffer as the module sees it: raw depth-buffer values and decoded normals
@@ -36,14 +36,52 @@ pub struct GBuffer {
 }
 
 impl GBuffer {
-    /// Eye depth and eye-space normal of texel `p`, as the shaders read them.
+    /// Eye depth and eye-space normal of texel `p`, as the shaders read them: the normal
+    /// decoded, or reconstructed from the depths around `p` when the frame has no normal image.
     pub fn texel(&self, fc: &FrameConstants, p: [i32; 2]) -> (f32, Vec3) {
+        let d = self.eye_depth(fc, p);
+        if fc.flags[0] == NORMALS_FROM_DEPTH {
+            let at = |dx: i32, dy: i32| self.eye_depth(fc, [p[0] + dx, p[1] + dy]);
+            let n = normal_from_depths(fc, p, if d > 0.0 { d } else { 1.0 }, at(-1, 0), at(1, 0), at(0, -1), at(0, 1));
+            return (d, n);
+        }
         let i = (p[1] as u32 * self.width + p[0] as u32) as usize;
-        let d = fc.eye_depth(self.depth[i]);
         let m = glam::Mat3::from_mat4(glam::Mat4::from_cols_array_2d(&fc.normal_to_view));
         let n = safe_normal(m * self.normal[i], fc.eye_position(p, 1, d.max(1.0)));
         (d, n)
     }
+
+    /// Eye depth of texel `p`; 0 (sky) outside the image.
+    pub fn eye_depth(&self, fc: &FrameConstants, p: [i32; 2]) -> f32 {
+        if p[0] < 0 || p[1] < 0 || p[0] >= self.width as i32 || p[1] >= self.height as i32 {
+            return 0.0;
+        }
+        fc.eye_depth(self.depth[(p[1] as u32 * self.width + p[0] as u32) as usize])
+    }
+}
+
+/// Twin of `normal_from_depths()` in `glsl/common.glsl`.
+pub fn normal_from_depths(fc: &FrameConstants, p: [i32; 2], d: f32, left: f32, right: f32, up: f32, down: f32) -> Vec3 {
+    let at = |dx: i32, dy: i32, depth: f32| fc.eye_position([p[0] + dx, p[1] + dy], 1, depth);
+    let c = at(0, 0, d);
+    let use_right = right != 0.0 && (left == 0.0 || (right - d).abs() < (d - left).abs());
+    let use_down = down != 0.0 && (up == 0.0 || (down - d).abs() < (d - up).abs());
+    let dx = if use_right {
+        at(1, 0, right) - c
+    } else if left != 0.0 {
+        c - at(-1, 0, left)
+    } else {
+        Vec3::ZERO
+    };
+    let dy = if use_down {
+        at(0, 1, down) - c
+    } else if up != 0.0 {
+        c - at(0, -1, up)
+    } else {
+        Vec3::ZERO
+    };
+    let n = dx.cross(dy);
+    safe_normal(if n.dot(c) > 0.0 { -n } else { n }, c)
 }
 
 /// One level of the downsampled chain, as the GPU stores it: eye depth (0 = sky) and the
@@ -96,12 +134,7 @@ pub fn level_extents(width: u32, height: u32, levels: u32) -> Vec<(u32, u32)> {
 
 /// One whole frame on the CPU: downsample, coarse levels from the coarsest up, the finest
 /// level with temporal reprojection against `history` (read when the constants say so).
-pub fn run_frame(
-    fc: &FrameConstants,
-    gbuffer: &GBuffer,
-    levels: u32,
-    history: &[u32],
-) -> FrameResult {
+pub fn run_frame(fc: &FrameConstants, gbuffer: &GBuffer, levels: u32, history: &[u32]) -> FrameResult {
     let mut chain: Vec<ChainLevel> = Vec::new();
     for level in 1..levels {
         let next = match chain.last() {
@@ -118,12 +151,7 @@ pub fn run_frame(
     }
     let coarser = chain.first().map(|c| (c, level_ao[0].as_slice()));
     let (output, history) = finest_level(fc, gbuffer, coarser, history);
-    FrameResult {
-        chain,
-        level_ao,
-        output,
-        history,
-    }
+    FrameResult { chain, level_ao, output, history }
 }
 
 /// The coarse-level pass (`ao_coarse.comp`): grid AO, blur, upsample, combine; values rounded
@@ -152,11 +180,7 @@ pub fn coarse_level(
                 continue;
             }
             let n = decode_normal(level.normal[i]);
-            let ao = if fc.ao_params[3] != 0.0 {
-                blur(fc, level, &raw, p)
-            } else {
-                raw[i][0]
-            };
+            let ao = if fc.ao_params[3] != 0.0 { blur(fc, level, &raw, p) } else { raw[i][0] };
             let up = coarser.map_or([0.0; 3], |(c, v)| upsample_coarser(fc, c, v, p, d, n));
             let [m, a, c] = combine(up, ao, raw[i][1]);
             out.push([f16_round(m), f16_round(a), f16_round(c)]);
@@ -190,11 +214,7 @@ pub fn finest_level(
                 occlusion = temporal_blend(fc, pos, 1.0 - (1.0 - m) * (1.0 - a), w, h, history);
             }
             history_out.push(pack_history(occlusion, d));
-            let value = if fc.temporal[3] != 0.0 {
-                1.0 - occlusion
-            } else {
-                occlusion
-            };
+            let value = if fc.temporal[3] != 0.0 { 1.0 - occlusion } else { occlusion };
             output.push(f16_round(value));
         }
     }

@@ -19,14 +19,7 @@ pub fn history_depth(h: u32) -> f32 {
 }
 
 /// Blends `ao` at eye position `pos` with the history texel it reprojects to, if accepted.
-pub fn temporal_blend(
-    fc: &FrameConstants,
-    pos: Vec3,
-    ao: f32,
-    w: i32,
-    h: i32,
-    history: &[u32],
-) -> f32 {
+pub fn temporal_blend(fc: &FrameConstants, pos: Vec3, ao: f32, w: i32, h: i32, history: &[u32]) -> f32 {
     if fc.temporal[1] == 0.0 {
         return ao;
     }

@@ -25,10 +25,7 @@ pub fn upsample_coarser(
 ) -> [f32; 3] {
     let last = [coarse.width as i32 - 1, coarse.height as i32 - 1];
     let c0 = [((p[0] + 1) >> 1) - 1, ((p[1] + 1) >> 1) - 1];
-    let f = [
-        if p[0] & 1 == 0 { 0.75 } else { 0.25 },
-        if p[1] & 1 == 0 { 0.75 } else { 0.25 },
-    ];
+    let f = [if p[0] & 1 == 0 { 0.75 } else { 0.25 }, if p[1] & 1 == 0 { 0.75 } else { 0.25 }];
     let value = |c: [i32; 2]| {
         let [m, a, k] = values[coarse.index(c)];
         Vec3::new(m, a * k, k)
@@ -37,19 +34,11 @@ pub fn upsample_coarser(
     let mut wsum = 0.0;
     for k in 0..4 {
         let o = [k & 1, k >> 1];
-        let c = [
-            (c0[0] + o[0]).clamp(0, last[0]),
-            (c0[1] + o[1]).clamp(0, last[1]),
-        ];
-        let wb = (if o[0] == 1 { f[0] } else { 1.0 - f[0] })
-            * (if o[1] == 1 { f[1] } else { 1.0 - f[1] });
+        let c = [(c0[0] + o[0]).clamp(0, last[0]), (c0[1] + o[1]).clamp(0, last[1])];
+        let wb = (if o[0] == 1 { f[0] } else { 1.0 - f[0] }) * (if o[1] == 1 { f[1] } else { 1.0 - f[1] });
         let i = coarse.index(c);
         let dk = coarse.depth[i];
-        let w = if dk == 0.0 {
-            0.0
-        } else {
-            wb * bilateral_weight(fc, d, n, dk, decode_normal(coarse.normal[i]))
-        };
+        let w = if dk == 0.0 { 0.0 } else { wb * bilateral_weight(fc, d, n, dk, decode_normal(coarse.normal[i])) };
         acc += w * value(c);
         wsum += w;
     }

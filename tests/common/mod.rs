@@ -7,8 +7,7 @@ use mssao::reference::GBuffer;
 /// A harness with validation and synchronization validation on. Fails the test (never skips)
 /// when no driver or no validation layer is present.
 pub fn harness() -> Harness {
-    Harness::new(HarnessOptions { validation: true })
-        .unwrap_or_else(|e| panic!("cannot make the Vulkan harness: {e}"))
+    Harness::new(HarnessOptions { validation: true }).unwrap_or_else(|e| panic!("cannot make the Vulkan harness: {e}"))
 }
 
 /// A test engine over `gbuffer` on a validated harness.
@@ -20,11 +19,7 @@ pub fn engine(gbuffer: GBuffer) -> TestEngine {
 pub fn assert_no_messages(messages: Vec<ValidationMessage>) {
     if !messages.is_empty() {
         let list: Vec<String> = messages.iter().map(|m| m.to_string()).collect();
-        panic!(
-            "validation reported {} message(s):\n{}",
-            list.len(),
-            list.join("\n")
-        );
+        panic!("validation reported {} message(s):\n{}", list.len(), list.join("\n"));
     }
 }
 
