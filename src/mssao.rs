@@ -571,7 +571,11 @@ impl Mssao {
     }
 
     fn image(&self, format: vk::Format, extent: vk::Extent2D, extra: vk::ImageUsageFlags) -> Result<GpuImage> {
-        let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC | extra;
+        // Transfer usage lets debug views read the images back and tests plant history texels.
+        let usage = vk::ImageUsageFlags::STORAGE
+            | vk::ImageUsageFlags::TRANSFER_SRC
+            | vk::ImageUsageFlags::TRANSFER_DST
+            | extra;
         GpuImage::new(&self.device, &self.memory_properties, format, extent, usage)
     }
 

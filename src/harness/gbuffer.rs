@@ -145,10 +145,22 @@ impl TestEngine {
         Ok(engine)
     }
 
-    /// Uploads `self.gbuffer` (same extent as at creation).
+    /// Uploads `self.gbuffer`; a new size replaces the input images (the harness waits for
+    /// every submission, so nothing still uses the old ones).
     pub fn upload(&mut self) -> Result<()> {
-        if (self.gbuffer.width, self.gbuffer.height) != (self.depth.extent.width, self.depth.extent.height) {
-            return Err(Error::InvalidInput("the G-buffer changed size; make a new TestEngine".into()));
+        let extent = vk::Extent2D { width: self.gbuffer.width, height: self.gbuffer.height };
+        if extent != self.depth.extent {
+            let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+            let depth = self.h.create_image(self.depth_format, extent, usage)?;
+            let normal = match self.h.create_image(self.normal_format, extent, usage) {
+                Ok(n) => n,
+                Err(e) => {
+                    depth.destroy(&self.h.device);
+                    return Err(e);
+                }
+            };
+            std::mem::replace(&mut self.depth, depth).destroy(&self.h.device);
+            std::mem::replace(&mut self.normal, normal).destroy(&self.h.device);
         }
         let (depth_bytes, depth) = encode_depth(self.depth_format, &self.gbuffer.depth)?;
         let (normal_bytes, normals) = encode_normals(self.normal_format, &self.gbuffer.normal)?;

@@ -132,9 +132,39 @@ pub fn level_extents(width: u32, height: u32, levels: u32) -> Vec<(u32, u32)> {
     out
 }
 
-/// One whole frame on the CPU: downsample, coarse levels from the coarsest up, the finest
-/// level with temporal reprojection against `history` (read when the constants say so).
+/// How the reference stores the per-level values and the output between stages.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// Rounded to f16, as the module's RGBA16F level images and R16F output store them.
+    Half,
+    /// Kept in f32: the ideal the f16 storage is measured against.
+    Full,
+}
+
+impl Precision {
+    fn store(self, v: f32) -> f32 {
+        match self {
+            Precision::Half => f16_round(v),
+            Precision::Full => v,
+        }
+    }
+}
+
+/// One whole frame on the CPU as the module computes it (f16 storage): downsample, coarse
+/// levels from the coarsest up, the finest level with temporal reprojection against `history`
+/// (read when the constants say so).
 pub fn run_frame(fc: &FrameConstants, gbuffer: &GBuffer, levels: u32, history: &[u32]) -> FrameResult {
+    run_frame_at(Precision::Half, fc, gbuffer, levels, history)
+}
+
+/// [`run_frame`] with the chosen storage precision.
+pub fn run_frame_at(
+    precision: Precision,
+    fc: &FrameConstants,
+    gbuffer: &GBuffer,
+    levels: u32,
+    history: &[u32],
+) -> FrameResult {
     let mut chain: Vec<ChainLevel> = Vec::new();
     for level in 1..levels {
         let next = match chain.last() {
@@ -147,16 +177,17 @@ pub fn run_frame(fc: &FrameConstants, gbuffer: &GBuffer, levels: u32, history: &
     let mut level_ao: Vec<Vec<LevelValue>> = vec![Vec::new(); chain.len()];
     for i in (0..chain.len()).rev() {
         let coarser = chain.get(i + 1).map(|c| (c, level_ao[i + 1].as_slice()));
-        level_ao[i] = coarse_level(fc, &chain[i], coarser);
+        level_ao[i] = coarse_level(precision, fc, &chain[i], coarser);
     }
     let coarser = chain.first().map(|c| (c, level_ao[0].as_slice()));
-    let (output, history) = finest_level(fc, gbuffer, coarser, history);
+    let (output, history) = finest_level(precision, fc, gbuffer, coarser, history);
     FrameResult { chain, level_ao, output, history }
 }
 
-/// The coarse-level pass (`ao_coarse.comp`): grid AO, blur, upsample, combine; values rounded
-/// to f16 as the rgba16f image stores them.
+/// The coarse-level pass (`ao_coarse.comp`): grid AO, blur, upsample, combine; values stored
+/// at `precision`.
 pub fn coarse_level(
+    precision: Precision,
     fc: &FrameConstants,
     level: &ChainLevel,
     coarser: Option<(&ChainLevel, &[LevelValue])>,
@@ -183,7 +214,7 @@ pub fn coarse_level(
             let ao = if fc.ao_params[3] != 0.0 { blur(fc, level, &raw, p) } else { raw[i][0] };
             let up = coarser.map_or([0.0; 3], |(c, v)| upsample_coarser(fc, c, v, p, d, n));
             let [m, a, c] = combine(up, ao, raw[i][1]);
-            out.push([f16_round(m), f16_round(a), f16_round(c)]);
+            out.push([m, a, c].map(|v| precision.store(v)));
         }
     }
     out
@@ -192,6 +223,7 @@ pub fn coarse_level(
 /// The finest-level pass (`ao_finest.comp`): Poisson AO, upsample of level 1, final combine,
 /// temporal blend. Returns the output values and the history written.
 pub fn finest_level(
+    precision: Precision,
     fc: &FrameConstants,
     gbuffer: &GBuffer,
     coarser: Option<(&ChainLevel, &[LevelValue])>,
@@ -215,7 +247,7 @@ pub fn finest_level(
             }
             history_out.push(pack_history(occlusion, d));
             let value = if fc.temporal[3] != 0.0 { 1.0 - occlusion } else { occlusion };
-            output.push(f16_round(value));
+            output.push(precision.store(value));
         }
     }
     (output, history_out)
