@@ -218,5 +218,32 @@ pub struct LevelPush {
     pub pad: u32,
 }
 
+impl LevelPush {
+    /// The downsample writing `level` (extent `dst`) from the finer level (extent `src`).
+    pub fn downsample(level: usize, dst: (u32, u32), src: (u32, u32)) -> Self {
+        Self {
+            dst_extent: [dst.0, dst.1],
+            src_extent: [src.0, src.1],
+            level: level as u32,
+            scale: 1 << level,
+            coarser: 0,
+            pad: 0,
+        }
+    }
+
+    /// The AO pass of `level` (extent `dst`), upsampling the coarser level if there is one.
+    pub fn ao(level: usize, dst: (u32, u32), coarser: Option<(u32, u32)>) -> Self {
+        let src = coarser.unwrap_or((1, 1));
+        Self {
+            dst_extent: [dst.0, dst.1],
+            src_extent: [src.0, src.1],
+            level: level as u32,
+            scale: 1 << level,
+            coarser: u32::from(coarser.is_some()),
+            pad: 0,
+        }
+    }
+}
+
 const _: () = assert!(std::mem::size_of::<FrameConstants>() == 6 * 16 + 2 * 64 + 16);
 const _: () = assert!(std::mem::size_of::<LevelPush>() == 32);

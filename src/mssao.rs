@@ -319,68 +319,36 @@ impl Mssao {
         stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
         let slot = &self.slots[slot_index];
         let extents = crate::reference::level_extents(extent.width, extent.height, levels);
-        let to_vk = |(width, height): (u32, u32)| vk::Extent2D { width, height };
         let (downsample_pipeline, coarse_pipeline, finest_pipeline) = (
             self.downsample.as_ref().expect("created"),
             self.coarse.as_ref().expect("created"),
             self.finest.as_ref().expect("created"),
         );
-        let between_passes = || gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, COMPUTE_READ);
-        for level in 1..levels as usize {
-            let push = LevelPush {
-                dst_extent: [extents[level].0, extents[level].1],
-                src_extent: [extents[level - 1].0, extents[level - 1].1],
-                level: level as u32,
-                scale: 1 << level,
-                coarser: 0,
-                pad: 0,
-            };
-            let set = slot.downsample[level - 1];
-            downsample_pipeline.dispatch(
-                device,
-                cmd,
-                set,
-                gpu::as_bytes(&push),
-                to_vk(extents[level]),
-                downsample::GROUP,
-            );
-            between_passes();
+        let levels = levels as usize;
+        // Every pass but the last is followed by a barrier: the next pass reads what it wrote.
+        let mut run = |pipeline: &ComputePipeline, set, push: LevelPush, group, last: bool| {
+            let dst = vk::Extent2D { width: push.dst_extent[0], height: push.dst_extent[1] };
+            pipeline.dispatch(device, cmd, set, gpu::as_bytes(&push), dst, group);
+            if !last {
+                gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, COMPUTE_READ);
+            }
             stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
-        }
-        for level in (1..levels as usize).rev() {
-            let coarser = level + 1 < levels as usize;
-            let src = if coarser { extents[level + 1] } else { (1, 1) };
-            let push = LevelPush {
-                dst_extent: [extents[level].0, extents[level].1],
-                src_extent: [src.0, src.1],
-                level: level as u32,
-                scale: 1 << level,
-                coarser: u32::from(coarser),
-                pad: 0,
-            };
-            let set = slot.coarse[level - 1];
-            coarse_pipeline.dispatch(
-                device,
-                cmd,
-                set,
-                gpu::as_bytes(&push),
-                to_vk(extents[level]),
-                coarse_level::GROUP,
-            );
-            between_passes();
-            stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
-        }
-        let src = if levels > 1 { extents[1] } else { (1, 1) };
-        let push = LevelPush {
-            dst_extent: [extent.width, extent.height],
-            src_extent: [src.0, src.1],
-            level: 0,
-            scale: 1,
-            coarser: u32::from(levels > 1),
-            pad: 0,
         };
-        finest_pipeline.dispatch(device, cmd, slot.finest, gpu::as_bytes(&push), extent, finest_level::GROUP);
-        stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
+        for level in 1..levels {
+            let push = LevelPush::downsample(level, extents[level], extents[level - 1]);
+            run(downsample_pipeline, slot.downsample[level - 1], push, downsample::GROUP, false);
+        }
+        for level in (1..levels).rev() {
+            let push = LevelPush::ao(level, extents[level], extents.get(level + 1).copied());
+            run(coarse_pipeline, slot.coarse[level - 1], push, coarse_level::GROUP, false);
+        }
+        run(
+            finest_pipeline,
+            slot.finest,
+            LevelPush::ao(0, extents[0], extents.get(1).copied()),
+            finest_level::GROUP,
+            true,
+        );
 
         let output = self.images.output.as_ref().expect("created");
         gpu::cmd_barriers(

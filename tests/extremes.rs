@@ -49,8 +49,7 @@ fn check_frame(engine: &mut TestEngine, name: &str, g: GBuffer, camera: Camera, 
     engine.frame(&mut module, 0, camera, None).unwrap_or_else(|e| panic!("{name}: {e}"));
     let gpu = engine.read_output(&module).unwrap();
     let levels = module.levels().count;
-    let fc =
-        FrameConstants::new(&settings, module.extent(), levels, &engine.inputs(0, camera, None), false, 0).unwrap();
+    let fc = engine.constants(&module, camera).unwrap();
     let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
     for level in 1..levels as usize {
         let values = engine.read_level_ao(&module, level).unwrap();
@@ -134,23 +133,7 @@ fn scale_radius_and_distance() {
     }
     // Eye depths from 1e-3 to 1e6: the same scene scaled, with d_max scaled along.
     for scale in [1e-3f32, 1e3, 2e5] {
-        let prims: Vec<Prim> = sphere_on_plane()
-            .into_iter()
-            .map(|p| match p {
-                Prim::Plane { point, normal } => Prim::Plane { point: point * scale, normal },
-                Prim::Sphere { center, radius } => Prim::Sphere { center: center * scale, radius: radius * scale },
-                Prim::Cuboid { min, max } => Prim::Cuboid { min: min * scale, max: max * scale },
-            })
-            .collect();
-        let cam = scene::camera(
-            Vec3::new(0.0, 2.0, 5.0) * scale,
-            Vec3::new(0.0, 0.5, 0.0) * scale,
-            aspect,
-            0.05 * scale,
-            100.0 * scale,
-        );
-        let settings =
-            Settings { radius: scale, depth_threshold: scale, depth_difference_scale: 0.2 / scale, ..base_settings() };
+        let (prims, cam, settings) = scaled_case(scale, aspect);
         let out = check_frame(
             &mut e,
             &format!("scene scale {scale}"),
@@ -163,6 +146,24 @@ fn scale_radius_and_distance() {
         assert!(mean_diff < 0.01, "scale {scale}: AO should not depend on units, mean difference {mean_diff}");
     }
     common::assert_no_messages(e.finish());
+}
+
+/// The sphere-on-plane scene and its camera scaled by `scale`, with the settings in scene units
+/// (radius, depth threshold, depth difference scale) scaled along.
+fn scaled_case(scale: f32, aspect: f32) -> (Vec<Prim>, Camera, Settings) {
+    let prims = sphere_on_plane()
+        .into_iter()
+        .map(|p| match p {
+            Prim::Plane { point, normal } => Prim::Plane { point: point * scale, normal },
+            Prim::Sphere { center, radius } => Prim::Sphere { center: center * scale, radius: radius * scale },
+            Prim::Cuboid { min, max } => Prim::Cuboid { min: min * scale, max: max * scale },
+        })
+        .collect();
+    let eye = Vec3::new(0.0, 2.0, 5.0) * scale;
+    let cam = scene::camera(eye, Vec3::new(0.0, 0.5, 0.0) * scale, aspect, 0.05 * scale, 100.0 * scale);
+    let settings =
+        Settings { radius: scale, depth_threshold: scale, depth_difference_scale: 0.2 / scale, ..base_settings() };
+    (prims, cam, settings)
 }
 
 fn cam_unit(aspect: f32) -> Camera {
@@ -244,9 +245,7 @@ fn temporal_extremes_first_frame_cut_resize_poisoned_history_huge_translations()
     let mut e = common::engine(g);
     let mut module = e.module(settings).unwrap();
     let single = |e: &TestEngine, module: &mssao::Mssao, cam: Camera| {
-        let fc =
-            FrameConstants::new(&settings, module.extent(), module.levels().count, &e.inputs(0, cam, None), false, 0)
-                .unwrap();
+        let fc = e.constants(module, cam).unwrap();
         reference::run_frame(&fc, &e.gbuffer, module.levels().count, &[]).output
     };
     let max_diff = |a: &[f32], b: &[f32]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
@@ -335,24 +334,8 @@ fn f16_storage_error_against_f32_by_eye_depth() {
     let aspect = w as f32 / h as f32;
     let mut lines = Vec::new();
     for scale in [1e-2f32, 1.0, 1e2, 1e4] {
-        let prims: Vec<Prim> = sphere_on_plane()
-            .into_iter()
-            .map(|p| match p {
-                Prim::Plane { point, normal } => Prim::Plane { point: point * scale, normal },
-                Prim::Sphere { center, radius } => Prim::Sphere { center: center * scale, radius: radius * scale },
-                Prim::Cuboid { min, max } => Prim::Cuboid { min: min * scale, max: max * scale },
-            })
-            .collect();
-        let cam = scene::camera(
-            Vec3::new(0.0, 2.0, 5.0) * scale,
-            Vec3::new(0.0, 0.5, 0.0) * scale,
-            aspect,
-            0.05 * scale,
-            100.0 * scale,
-        );
+        let (prims, cam, settings) = scaled_case(scale, aspect);
         let g = scene::raycast(&prims, &cam, w, h, 1.0);
-        let settings =
-            Settings { radius: scale, depth_threshold: scale, depth_difference_scale: 0.2 / scale, ..base_settings() };
         let inputs = mssao::FrameInputs {
             frame_index: 0,
             depth: dummy_input(vk::Format::D32_SFLOAT),

@@ -44,15 +44,7 @@ fn an_open_plane_is_unoccluded_and_a_corner_is_bounded_by_the_definition() {
     engine.upload().unwrap();
     engine.frame(&mut module, 0, corner_cam, None).unwrap();
     let out = engine.read_output(&module).unwrap();
-    let fc = FrameConstants::new(
-        &occlusion_settings(),
-        module.extent(),
-        module.levels().count,
-        &engine.inputs(0, corner_cam, None),
-        false,
-        0,
-    )
-    .unwrap();
+    let fc = engine.constants(&module, corner_cam).unwrap();
     let mut near_corner = Vec::new();
     for y in 0..h as i32 {
         for x in 0..w as i32 {
@@ -91,15 +83,7 @@ fn the_combine_is_at_least_every_levels_upsampled_maximum() {
     let mut module = engine.module(occlusion_settings()).unwrap();
     engine.frame(&mut module, 0, camera, None).unwrap();
     let out = engine.read_output(&module).unwrap();
-    let fc = FrameConstants::new(
-        &occlusion_settings(),
-        module.extent(),
-        module.levels().count,
-        &engine.inputs(0, camera, None),
-        false,
-        0,
-    )
-    .unwrap();
+    let fc = engine.constants(&module, camera).unwrap();
     let cpu = reference::run_frame(&fc, &engine.gbuffer, module.levels().count, &[]);
     // Level 1's carried max is the max over levels 1..L-1; the finest adds its own AO.
     let level1 = &cpu.chain[0];
@@ -148,8 +132,7 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
         previous = Some(cam(0.0));
     }
     let single = {
-        let fc = FrameConstants::new(&settings, module.extent(), levels, &engine.inputs(0, cam(0.0), None), false, 0)
-            .unwrap();
+        let fc = engine.constants(&module, cam(0.0)).unwrap();
         reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output
     };
     let gpu = engine.read_output(&module).unwrap();
@@ -163,8 +146,7 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
         engine.gbuffer = scene::raycast(&prims, &cur, w, h, 1.0);
         engine.upload().unwrap();
         engine.frame(&mut module, step % 2, cur, Some(prev)).unwrap();
-        let fc =
-            FrameConstants::new(&settings, module.extent(), levels, &engine.inputs(0, cur, None), false, 0).unwrap();
+        let fc = engine.constants(&module, cur).unwrap();
         let single = reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output;
         let gpu = engine.read_output(&module).unwrap();
         let mean_err = gpu.iter().zip(&single).map(|(a, b)| (a - b).abs()).sum::<f32>() / gpu.len() as f32;
@@ -176,7 +158,7 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
     engine.gbuffer = scene::raycast(&prims, &far, w, h, 1.0);
     engine.upload().unwrap();
     engine.frame(&mut module, 0, far, None).unwrap();
-    let fc = FrameConstants::new(&settings, module.extent(), levels, &engine.inputs(0, far, None), false, 0).unwrap();
+    let fc = engine.constants(&module, far).unwrap();
     let single = reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output;
     let gpu = engine.read_output(&module).unwrap();
     let diff = gpu.iter().zip(&single).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);

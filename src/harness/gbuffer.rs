@@ -3,6 +3,7 @@
 //! back in the reference's representation.
 
 use super::{Harness, ValidationMessage};
+use crate::frame::FrameConstants;
 use crate::gpu::{GpuImage, ImageAccess};
 use crate::reference::{f16_to_f32, f32_to_f16, ChainLevel, GBuffer, LevelValue};
 use crate::{Camera, Config, DeviceContext, Error, FrameInputs, InputImage, Mssao, Result, Settings};
@@ -214,6 +215,13 @@ impl TestEngine {
             camera,
             previous_camera: previous,
         }
+    }
+
+    /// The frame constants `module` computes for a frame with `camera` and no history: what
+    /// the CPU reference needs to follow it.
+    pub fn constants(&self, module: &Mssao, camera: Camera) -> Result<FrameConstants> {
+        let inputs = self.inputs(0, camera, None);
+        FrameConstants::new(module.settings(), module.extent(), module.levels().count, &inputs, false, 0)
     }
 
     /// Records one frame, submits it and waits.
