@@ -63,7 +63,14 @@ fn check_frame(engine: &mut TestEngine, name: &str, g: GBuffer, camera: Camera, 
             worst = ((a - b).abs(), i);
         }
     }
-    assert!(worst.0 <= 1e-3, "{name}: GPU and CPU differ by {} at texel {}", worst.0, worst.1);
+    assert!(
+        worst.0 <= 1e-3,
+        "{name}: GPU and CPU differ by {} at texel {} (gpu {}, cpu {})",
+        worst.0,
+        worst.1,
+        gpu[worst.1],
+        cpu.output[worst.1]
+    );
     eprintln!(
         "{name}: {}x{}, {levels} levels, max |gpu - cpu| {:.1e}",
         module.extent().width,
