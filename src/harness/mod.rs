@@ -11,6 +11,7 @@
 pub mod atrium;
 pub mod floor;
 pub mod gbuffer;
+pub mod ground_truth;
 pub mod output;
 pub mod raster;
 pub mod scene;

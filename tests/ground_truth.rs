@@ -1,0 +1,83 @@
+//! The ray-traced ground truth against the AO definition's closed form.
+
+use glam::{Mat4, Vec3};
+use mssao::harness::ground_truth::{TraceSettings, Tracer};
+use mssao::harness::raster::Mesh;
+use mssao::harness::synthetic::{self as scene, Prim};
+
+fn quad(y: f32, up: bool, half: f32) -> Mesh {
+    let n = if up { Vec3::Y } else { Vec3::NEG_Y };
+    Mesh {
+        positions: vec![
+            Vec3::new(-half, y, -half),
+            Vec3::new(half, y, -half),
+            Vec3::new(half, y, half),
+            Vec3::new(-half, y, half),
+        ],
+        normals: vec![n; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+    }
+}
+
+/// Between two parallel planes `gap` apart, every point sees the other plane at distance
+/// gap / cos(theta); with rho(d) = 1 - d^2/d_max^2 the definition integrates to
+/// AO = 1 - u0^2 + 2 u0^2 ln(u0), u0 = gap / d_max (for gap < d_max).
+#[test]
+fn two_parallel_planes_match_the_closed_form_within_the_standard_error() {
+    let (gap, dmax) = (0.5f32, 1.0f32);
+    let u0 = f64::from(gap / dmax);
+    let exact = 1.0 - u0 * u0 + 2.0 * u0 * u0 * u0.ln();
+    let mut mesh = quad(0.0, true, 1000.0);
+    mesh.append(&quad(gap, false, 1000.0), Mat4::IDENTITY);
+    let tracer = Tracer::new(&mesh);
+    let prims = [
+        Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y },
+        Prim::Plane { point: Vec3::new(0.0, gap, 0.0), normal: Vec3::NEG_Y },
+    ];
+    let camera = scene::camera(Vec3::new(0.0, 0.2, 0.0), Vec3::new(0.0, 0.25, -2.0), 1.0, 0.01, 100.0);
+    let (w, h) = (24, 24);
+    let g = scene::raycast(&prims, &camera, w, h, 1.0);
+    let settings = mssao::Settings { radius: dmax, ..mssao::Settings::default() };
+    let engine_less = mssao::frame::FrameConstants::new(
+        &settings,
+        ash::vk::Extent2D { width: w, height: h },
+        1,
+        &mssao::FrameInputs {
+            frame_index: 0,
+            depth: mssao::InputImage {
+                image: ash::vk::Image::null(),
+                view: ash::vk::ImageView::null(),
+                format: ash::vk::Format::D32_SFLOAT,
+                last_access: mssao::ImageAccess::UNDEFINED,
+            },
+            normal: Some(mssao::InputImage {
+                image: ash::vk::Image::null(),
+                view: ash::vk::ImageView::null(),
+                format: ash::vk::Format::R16G16B16A16_SFLOAT,
+                last_access: mssao::ImageAccess::UNDEFINED,
+            }),
+            camera,
+            previous_camera: None,
+        },
+        false,
+        0,
+    )
+    .unwrap();
+    let gt = tracer.trace(&engine_less, &g, &camera, TraceSettings { radius: dmax, rays: 1024, seed: 1 }, &|_| {});
+    let surface: Vec<bool> =
+        (0..(w * h) as i32).map(|i| g.texel(&engine_less, [i % w as i32, i / w as i32]).0 != 0.0).collect();
+    assert!(surface.iter().filter(|&&s| s).count() > 400, "the camera should see both planes");
+    let (mut sum, mut n, mut worst) = (0.0f64, 0, 0.0f64);
+    for ((&ao, &se), _) in gt.ao.iter().zip(&gt.std_error).zip(&surface).filter(|(_, &s)| s) {
+        worst = worst.max(((f64::from(ao) - exact) / f64::from(se)).abs());
+        sum += f64::from(ao);
+        n += 1;
+    }
+    let mean = sum / n as f64;
+    let se_mean = gt.mean_std_error(&surface) / (n as f64).sqrt();
+    eprintln!("exact {exact:.4}, traced mean {mean:.4} (+- {se_mean:.1e}), worst texel {worst:.1} standard errors");
+    // Each texel within 5 standard errors; the mean over texels within 4 of its own error plus
+    // the bias of measuring distance from the offset origin (< 1e-3 here).
+    assert!(worst < 5.0, "a texel is {worst} standard errors from the closed form");
+    assert!((mean - exact).abs() < 4.0 * se_mean + 1e-3, "mean {mean} vs exact {exact}");
+}
