@@ -57,7 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         device_name = harness.device_name();
         let mut engine = TestEngine::new(harness, gbuffer)?;
         let mut module = engine.module(settings)?;
-        let floor = FloorPass::new(&engine)?;
+        let floor = FloorPass::new(&engine.h, &engine.depth, &engine.normal)?;
         let mut pass_ms: BTreeMap<String, Vec<f64>> = BTreeMap::new();
         let mut total_ms = Vec::new();
         let mut floor_ms = Vec::new();
@@ -67,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             engine.frame(&mut module, 0, camera, (frame > 0).then_some(camera))?;
             let wall = start.elapsed().as_secs_f64() * 1e3;
             let timings = module.timings(0)?.ok_or("timestamps not available after the frame")?;
-            let f = floor.run(&engine)?;
+            let f = floor.run(&engine.h)?;
             if frame >= 3 {
                 total_ms.push(timings.iter().map(|t| t.ms).sum());
                 for t in timings {

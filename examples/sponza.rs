@@ -8,8 +8,8 @@ use ash::vk;
 use clap::Parser;
 use glam::Vec3;
 use mssao::harness::output;
-use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh, Light, LitPass, Mesh};
-use mssao::harness::{atrium, scene, Harness, HarnessOptions};
+use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh, Light, LitPass};
+use mssao::harness::{views, Harness, HarnessOptions};
 use mssao::{Camera, Config, DeviceContext, ImageAccess, Mssao, Preset, Settings};
 use std::path::PathBuf;
 
@@ -51,29 +51,6 @@ struct Args {
     debug_levels: bool,
 }
 
-/// (eye, target, radius) of the named views.
-fn named_view(name: &str) -> Option<(Vec3, Vec3, f32)> {
-    match name {
-        "atrium" => Some((atrium::ATRIUM_VIEW.0, atrium::ATRIUM_VIEW.1, 1.0)),
-        // Crytek Sponza is about 0.2 m per unit: a 1 m radius is 5 units.
-        "crytek" => Some((Vec3::new(-2.0, 12.0, 55.0), Vec3::new(-2.0, 18.0, -40.0), 5.0)),
-        "dabrovic" => Some((Vec3::new(13.0, 3.0, 0.0), Vec3::new(-10.0, 4.0, 0.0), 1.0)),
-        _ => None,
-    }
-}
-
-fn parse_camera(s: &str) -> Result<(Vec3, Vec3), String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f32>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("--camera: {e}"))?;
-    if v.len() != 6 {
-        return Err("--camera takes six numbers: ex,ey,ez,tx,ty,tz".into());
-    }
-    Ok((Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5])))
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
     let (w, h) = args.size.split_once('x').ok_or("--size must be WxH")?;
@@ -85,36 +62,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         other => return Err(format!("unknown preset {other}").into()),
     };
 
-    let load_start = std::time::Instant::now();
-    let (mesh, scene_cameras, scene_name): (Mesh, Vec<(Vec3, Vec3)>, String) = match &args.scene {
-        Some(path) => {
-            let loaded = scene::load(path)?;
-            (loaded.mesh, loaded.cameras, path.display().to_string())
-        }
-        None => (atrium::atrium(), Vec::new(), "built-in atrium".into()),
-    };
-    let load_ms = load_start.elapsed().as_secs_f64() * 1e3;
+    let view = views::resolve(args.scene.as_deref(), args.camera.as_deref(), args.view.as_deref())?;
+    let (mesh, eye, target) = (&view.mesh, view.eye, view.target);
     let (lo, hi) = mesh.bounds();
+    let scene_name = view.name.clone();
     println!(
-        "scene: {scene_name}: {} triangles, {} vertices, bounds {lo:.1}..{hi:.1}, loaded in {load_ms:.0} ms",
+        "scene: {scene_name}: {} triangles, {} vertices, bounds {lo:.1}..{hi:.1}, loaded in {:.0} ms",
         mesh.triangle_count(),
-        mesh.positions.len()
+        mesh.positions.len(),
+        view.load_ms
     );
-
-    let default_view = if args.scene.is_none() { "atrium" } else { "gltf" };
-    let view_name = args.view.clone().unwrap_or_else(|| default_view.to_string());
-    let (eye, target, view_radius) = if let Some(c) = &args.camera {
-        let (e, t) = parse_camera(c)?;
-        (e, t, 1.0)
-    } else if let Some(v) = named_view(&view_name) {
-        v
-    } else if let Some(&(e, t)) = scene_cameras.first() {
-        (e, t, 1.0)
-    } else {
-        // Frame the bounds: from outside one corner, looking at the centre.
-        let centre = 0.5 * (lo + hi);
-        (centre + (hi - lo) * Vec3::new(0.6, 0.4, 0.9), centre, 0.02 * (hi - lo).length())
-    };
+    let view_radius = view.radius;
     let radius = args.radius.unwrap_or(view_radius);
     let settings = Settings { timestamps: true, ..Settings::preset(preset, radius) };
     let settings =
@@ -122,7 +80,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let h = Harness::new(HarnessOptions { validation: args.validate })?;
     println!("device: {}", h.device_name());
-    let gpu_mesh = GpuMesh::new(&h, &mesh)?;
+    let gpu_mesh = GpuMesh::new(&h, mesh)?;
     let mut gbuffer = GBufferPass::new(&h, extent, args.reverse_z)?;
     let mut lit = LitPass::new(&h, extent)?;
     let ctx = DeviceContext { instance: &h.instance, physical_device: h.physical_device, device: &h.device };

@@ -246,3 +246,45 @@ fn the_example_runs_end_to_end_under_the_validation_gate() {
         serde_json::from_str(&std::fs::read_to_string(out.join("timings.json")).unwrap()).unwrap();
     assert!(timings["passes_ms"]["finest"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn the_evaluation_quick_mode_writes_a_complete_report_of_finite_figures() {
+    let exe = std::env::current_exe().unwrap();
+    let example = exe.parent().unwrap().parent().unwrap().join("examples").join("evaluate");
+    assert!(example.exists(), "{} not built", example.display());
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("evaluate-quick");
+    let _ = std::fs::remove_dir_all(&dir);
+    let report_path = dir.join("report.json");
+    let status = std::process::Command::new(&example)
+        .args(["--quick", "--json"])
+        .arg(&report_path)
+        .arg("--cache")
+        .arg(dir.join("cache"))
+        .status()
+        .unwrap();
+    assert!(status.success(), "evaluate --quick failed: {status}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
+    let finite = |v: &serde_json::Value, what: &str| {
+        let x = v.as_f64().unwrap_or_else(|| panic!("{what} missing: {v}"));
+        assert!(x.is_finite(), "{what} = {x}");
+        x
+    };
+    assert!(finite(&report["floor_ms"], "floor_ms") > 0.0);
+    assert!(finite(&report["ground_truth"]["rays"], "rays") > 0.0);
+    finite(&report["ground_truth"]["mean_std_error"], "ground-truth standard error");
+    let entries = report["entries"].as_array().expect("entries");
+    assert!(entries.len() >= 2);
+    for e in entries {
+        for field in ["ms", "rmse", "bias", "max_error", "ssim", "bytes_per_pixel"] {
+            finite(&e[field], field);
+        }
+        assert!(e["method"].is_string() && e["config"].is_string() && e["passes"].is_object());
+        let ssim = e["ssim"].as_f64().unwrap();
+        assert!((-1.0..=1.0).contains(&ssim), "SSIM {ssim}");
+    }
+    // A second run finds the ground truth in the cache.
+    let status =
+        std::process::Command::new(&example).args(["--quick", "--cache"]).arg(dir.join("cache")).status().unwrap();
+    assert!(status.success());
+    assert!(std::fs::read_dir(dir.join("cache")).unwrap().count() == 3, "one cached ground truth: ao, error, key");
+}

@@ -2,7 +2,7 @@
 //! writes one r16f output, timed with its own timestamps. The module's cost is reported as a
 //! multiple of it.
 
-use super::TestEngine;
+use super::Harness;
 use crate::error::{Result, VkContext};
 use crate::gpu::{self, ComputePipeline, GpuImage, ImageAccess, ImageDescriptor};
 use ash::vk;
@@ -18,9 +18,9 @@ pub struct FloorPass {
 }
 
 impl FloorPass {
-    /// Creates the pass for `engine`'s inputs.
-    pub fn new(engine: &TestEngine) -> Result<Self> {
-        let device = &engine.h.device;
+    /// Creates the pass reading `depth` and `normal` (sampled, in SHADER_READ_ONLY_OPTIMAL).
+    pub fn new(h: &Harness, depth: &GpuImage, normal: &GpuImage) -> Result<Self> {
+        let device = &h.device;
         let sampler_info = vk::SamplerCreateInfo::default();
         let sampler = unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
         let sampled = (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1);
@@ -31,8 +31,7 @@ impl FloorPass {
             8,
             Some(sampler),
         )?;
-        let output =
-            engine.h.create_image(vk::Format::R16_SFLOAT, engine.depth.extent, vk::ImageUsageFlags::STORAGE)?;
+        let output = h.create_image(vk::Format::R16_SFLOAT, depth.extent, vk::ImageUsageFlags::STORAGE)?;
         let pool = gpu::create_descriptor_pool(
             device,
             1,
@@ -51,8 +50,8 @@ impl FloorPass {
             device,
             set,
             &[
-                sampled_at(0, engine.depth.view),
-                sampled_at(1, engine.normal.view),
+                sampled_at(0, depth.view),
+                sampled_at(1, normal.view),
                 ImageDescriptor {
                     binding: 2,
                     array_element: 0,
@@ -68,10 +67,10 @@ impl FloorPass {
     }
 
     /// Runs the pass once (inputs in COMPUTE_SAMPLED) and returns its GPU time in ms.
-    pub fn run(&self, engine: &TestEngine) -> Result<f64> {
-        let device = &engine.h.device;
-        let extent = engine.depth.extent;
-        engine.h.one_shot(|cmd| unsafe {
+    pub fn run(&self, h: &Harness) -> Result<f64> {
+        let device = &h.device;
+        let extent = self.output.extent;
+        h.one_shot(|cmd| unsafe {
             device.cmd_reset_query_pool(cmd, self.queries, 0, 2);
             gpu::cmd_barriers(
                 device,
@@ -98,7 +97,7 @@ impl FloorPass {
             )
         }
         .vk("vkGetQueryPoolResults")?;
-        Ok((stamps[1] - stamps[0]) as f64 * f64::from(engine.h.properties.limits.timestamp_period) * 1e-6)
+        Ok((stamps[1] - stamps[0]) as f64 * f64::from(h.properties.limits.timestamp_period) * 1e-6)
     }
 
     /// Destroys everything it made.

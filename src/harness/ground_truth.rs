@@ -179,3 +179,40 @@ impl SplitMix {
         (Self::mix(self.0) >> 40) as f32 / (1u64 << 24) as f32
     }
 }
+
+/// The ground truth for `key` from `dir` if it was traced before, else `trace()`d and stored
+/// there (`gt-<hash>.exr`, `gt-<hash>-error.exr` and the key in `gt-<hash>.txt`). The key must
+/// name everything the result depends on: scene, camera, size, radius, rays. Returns whether
+/// it came from the cache.
+pub fn load_or_trace(
+    dir: &std::path::Path,
+    key: &str,
+    width: u32,
+    height: u32,
+    rays: u32,
+    trace: impl FnOnce() -> GroundTruth,
+) -> Result<(GroundTruth, bool), super::output::OutputError> {
+    use std::hash::{Hash, Hasher};
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    key.hash(&mut hasher);
+    let stem = format!("gt-{:016x}", hasher.finish());
+    let (ao_path, se_path, key_path) =
+        (dir.join(format!("{stem}.exr")), dir.join(format!("{stem}-error.exr")), dir.join(format!("{stem}.txt")));
+    if std::fs::read_to_string(&key_path).is_ok_and(|k| k == key) {
+        let (w, h, ao) = super::output::read_exr_gray(&ao_path)?;
+        let (_, _, std_error) = super::output::read_exr_gray(&se_path)?;
+        if (w, h) == (width, height) && std_error.len() == ao.len() {
+            return Ok((GroundTruth { ao, std_error, rays }, true));
+        }
+    }
+    let gt = trace();
+    let io = |path: &std::path::Path| {
+        let path = path.display().to_string();
+        move |source| super::output::OutputError::Io { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    super::output::write_exr_gray(&ao_path, width, height, &gt.ao)?;
+    super::output::write_exr_gray(&se_path, width, height, &gt.std_error)?;
+    std::fs::write(&key_path, key).map_err(io(&key_path))?;
+    Ok((gt, false))
+}

@@ -12,10 +12,12 @@ pub mod atrium;
 pub mod floor;
 pub mod gbuffer;
 pub mod ground_truth;
+pub mod metrics;
 pub mod output;
 pub mod raster;
 pub mod scene;
 pub mod synthetic;
+pub mod views;
 
 pub use gbuffer::TestEngine;
 

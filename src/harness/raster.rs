@@ -365,6 +365,19 @@ impl GBufferPass {
         (self.depth_access, self.normal_access)
     }
 
+    /// Reads the images back as the CPU reference's G-buffer (raw depth, eye-space normals).
+    pub fn read_back(&self, h: &Harness) -> Result<crate::reference::GBuffer> {
+        let depth = h.read_image(&self.depth, 4, self.depth_access)?;
+        let normal = h.read_image(&self.normal, 8, self.normal_access)?;
+        let half = |b: &[u8], k: usize| crate::reference::f16_to_f32(u16::from_le_bytes([b[2 * k], b[2 * k + 1]]));
+        Ok(crate::reference::GBuffer {
+            width: self.depth.extent.width,
+            height: self.depth.extent.height,
+            depth: depth.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(),
+            normal: normal.chunks_exact(8).map(|b| Vec3::new(half(b, 0), half(b, 1), half(b, 2))).collect(),
+        })
+    }
+
     /// Destroys pipeline and images.
     pub fn destroy(&self, device: &ash::Device) {
         self.pipeline.destroy(device);

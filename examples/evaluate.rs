@@ -1,0 +1,243 @@
+//! The speed/accuracy trade: MSSAO configurations timed on the device and compared with
+//! ray-traced ground truth on the same G-buffer.
+//!
+//! `cargo run --release --example evaluate -- --scene PATH --view crytek --size 1024 --json report.json`
+//! (the built-in atrium without `--scene`; `--quick` for a small, fast run).
+
+use ash::vk;
+use clap::Parser;
+use glam::{Mat4, Vec3};
+use mssao::frame::FrameConstants;
+use mssao::harness::floor::FloorPass;
+use mssao::harness::ground_truth::{self, TraceSettings, Tracer};
+use mssao::harness::metrics::{self, ErrorMetrics};
+use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh};
+use mssao::harness::{views, Harness, HarnessOptions};
+use mssao::{Camera, Config, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Settings};
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+struct Args {
+    /// glTF file; the built-in atrium when absent.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Camera as `ex,ey,ez,tx,ty,tz`.
+    #[arg(long, allow_hyphen_values = true)]
+    camera: Option<String>,
+    /// Named view: atrium, crytek, dabrovic.
+    #[arg(long)]
+    view: Option<String>,
+    /// Image size: N (square) or WxH.
+    #[arg(long, default_value = "1024")]
+    size: String,
+    /// Ground-truth rays per texel.
+    #[arg(long, default_value_t = 256)]
+    rays: u32,
+    /// Timed frames per configuration (median reported).
+    #[arg(long, default_value_t = 20)]
+    frames: usize,
+    /// Radius of influence (default: the view's).
+    #[arg(long)]
+    radius: Option<f32>,
+    /// Write the report here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Ground-truth cache directory.
+    #[arg(long, default_value = "out/ground-truth")]
+    cache: PathBuf,
+    /// Small size, few rays, two configurations: for the test suite.
+    #[arg(long)]
+    quick: bool,
+}
+
+struct Entry {
+    method: String,
+    config: String,
+    ms: f64,
+    passes: Vec<(String, f64)>,
+    error: ErrorMetrics,
+    bytes_per_pixel: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The MSSAO sweep: (label, settings) at the scene's radius.
+fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
+    let base = Settings {
+        radius,
+        temporal_weight: None,
+        output: OutputValue::Occlusion,
+        timestamps: true,
+        ..Settings::default()
+    };
+    if quick {
+        return vec![
+            ("levels 1".into(), Settings { levels: Levels::Fixed(1), ..base }),
+            ("levels 5 (default)".into(), base),
+        ];
+    }
+    let mut out: Vec<(String, Settings)> = (1..=6)
+        .map(|l| {
+            (
+                format!("levels {l}{}", if l == 5 { " (default)" } else { "" }),
+                Settings { levels: Levels::Fixed(l), ..base },
+            )
+        })
+        .collect();
+    for r_max in [3.0, 8.0] {
+        out.push((format!("levels 5, r_max {r_max}"), Settings { r_max, ..base }));
+    }
+    out.push(("levels 5, no blur".into(), Settings { blur: false, ..base }));
+    out
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = Args::parse();
+    if args.quick {
+        args.size = "96x64".into();
+        args.rays = args.rays.min(32);
+        args.frames = args.frames.min(3);
+    }
+    let (w, h) = match args.size.split_once('x') {
+        Some((w, h)) => (w.parse()?, h.parse()?),
+        None => (args.size.parse()?, args.size.parse()?),
+    };
+    let extent = vk::Extent2D { width: w, height: h };
+    let view = views::resolve(args.scene.as_deref(), args.camera.as_deref(), args.view.as_deref())?;
+    let radius = args.radius.unwrap_or(view.radius);
+    println!("scene: {} ({} triangles), {w}x{h}, radius {radius}", view.name, view.mesh.triangle_count());
+
+    let harness = Harness::new(HarnessOptions { validation: false })?;
+    let device = &harness.device;
+    println!("device: {}", harness.device_name());
+    let camera = Camera {
+        view: Mat4::look_at_rh(view.eye, view.target, Vec3::Y),
+        projection: vulkan_projection(60f32.to_radians(), w as f32 / h as f32, 0.05 * radius.min(1.0), 1000.0, false),
+    };
+    let gpu_mesh = GpuMesh::new(&harness, &view.mesh)?;
+    let mut gbuffer = GBufferPass::new(&harness, extent, false)?;
+    harness.one_shot(|cmd| gbuffer.record(device, cmd, &gpu_mesh, &camera))?;
+    let g = gbuffer.read_back(&harness)?;
+
+    // Ground truth on exactly these texels, cached by everything it depends on.
+    let constants_inputs = gbuffer.inputs(0, camera, None);
+    let fc = FrameConstants::new(&Settings { radius, ..Settings::default() }, extent, 1, &constants_inputs, false, 0)?;
+    let surface: Vec<bool> = (0..(w * h) as i32).map(|i| g.texel(&fc, [i % w as i32, i / w as i32]).0 != 0.0).collect();
+    let mesh_sum: f64 = view.mesh.positions.iter().map(|p| f64::from(p.x + 2.0 * p.y + 3.0 * p.z)).sum();
+    let key = format!(
+        "mssao ground truth v1\nscene {}\ntriangles {} positions-sum {mesh_sum:.6}\neye {:?} target {:?}\nsize {w}x{h}\nradius {radius}\nrays {}\n",
+        view.name,
+        view.mesh.triangle_count(),
+        view.eye,
+        view.target,
+        args.rays
+    );
+    let start = std::time::Instant::now();
+    let (gt, cached) = ground_truth::load_or_trace(&args.cache, &key, w, h, args.rays, || {
+        let tracer = Tracer::new(&view.mesh);
+        let progress = |rows: usize| {
+            if rows % 16 == 0 || rows == h as usize {
+                let done = rows * 30 / h as usize;
+                eprint!("\rground truth [{}{}] {rows}/{h} rows", "#".repeat(done), " ".repeat(30 - done));
+            }
+        };
+        let gt = tracer.trace(&fc, &g, &camera, TraceSettings { radius, rays: args.rays, seed: 1 }, &progress);
+        eprintln!();
+        gt
+    })?;
+    let gt_error = gt.mean_std_error(&surface);
+    println!(
+        "ground truth: {} rays per texel, mean standard error {gt_error:.4}, {} in {:.1} s",
+        gt.rays,
+        if cached { "from the cache" } else { "traced" },
+        start.elapsed().as_secs_f64()
+    );
+
+    let floor = FloorPass::new(&harness, &gbuffer.depth, &gbuffer.normal)?;
+    let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
+    let mut entries = Vec::new();
+    let mut floor_ms = Vec::new();
+    for (label, settings) in configurations(radius, args.quick) {
+        let config = Config {
+            extent,
+            frames_in_flight: 1,
+            depth_format: mssao::harness::raster::DEPTH_FORMAT,
+            normal_format: Some(mssao::harness::raster::NORMAL_FORMAT),
+            output_access: ImageAccess::COMPUTE_SAMPLED,
+            settings,
+        };
+        let mut module = Mssao::new(&ctx, &config)?;
+        let mut totals = Vec::new();
+        let mut passes: Vec<(String, Vec<f64>)> = Vec::new();
+        for frame in 0..args.frames + 2 {
+            let inputs = gbuffer.inputs(0, camera, None);
+            harness.one_shot(|cmd| module.record(cmd, &inputs))??;
+            gbuffer.module_recorded();
+            floor_ms.push(floor.run(&harness)?);
+            let timings = module.timings(0)?.ok_or("no timestamps")?;
+            if frame >= 2 {
+                totals.push(timings.iter().map(|t| t.ms).sum());
+                for t in timings {
+                    match passes.iter_mut().find(|(n, _)| *n == t.name) {
+                        Some((_, v)) => v.push(t.ms),
+                        None => passes.push((t.name, vec![t.ms])),
+                    }
+                }
+            }
+        }
+        let out = harness.read_image(module.output_image().ok_or("no output")?, 2, ImageAccess::COMPUTE_SAMPLED)?;
+        let ao: Vec<f32> =
+            out.chunks_exact(2).map(|b| mssao::reference::f16_to_f32(u16::from_le_bytes([b[0], b[1]]))).collect();
+        let error = metrics::compare(&ao, &gt.ao, &surface, w as usize, h as usize);
+        entries.push(Entry {
+            method: "MSSAO".into(),
+            config: format!("{label}; {}", module.levels().reason),
+            ms: median(totals),
+            passes: passes.into_iter().map(|(n, v)| (n, median(v))).collect(),
+            error,
+            bytes_per_pixel: module.memory_bytes() as f64 / f64::from(w * h),
+        });
+        module.destroy();
+    }
+    let floor_median = median(floor_ms);
+
+    println!(
+        "\n{:<8} {:<34} {:>9} {:>8} {:>8} {:>8} {:>7} {:>6}",
+        "method", "config", "ms", "RMSE", "bias", "max", "SSIM", "B/px"
+    );
+    for e in &entries {
+        let config: String = e.config.split(';').next().unwrap_or("").chars().take(34).collect();
+        println!(
+            "{:<8} {:<34} {:>9.2} {:>8.4} {:>8.4} {:>8.4} {:>7.4} {:>6.2}",
+            e.method, config, e.ms, e.error.rmse, e.error.bias, e.error.max_error, e.error.ssim, e.bytes_per_pixel
+        );
+    }
+    println!("floor pass: {floor_median:.2} ms; ground truth's own mean standard error {gt_error:.4}");
+
+    if let Some(path) = &args.json {
+        let report = json!({
+            "device": harness.device_name(),
+            "scene": view.name,
+            "width": w, "height": h, "radius": radius,
+            "floor_ms": floor_median,
+            "ground_truth": { "rays": gt.rays, "mean_std_error": gt_error, "texels": surface.iter().filter(|&&s| s).count() },
+            "entries": entries.iter().map(|e| json!({
+                "method": e.method, "config": e.config, "ms": e.ms,
+                "passes": e.passes.iter().map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
+                "rmse": e.error.rmse, "bias": e.error.bias, "max_error": e.error.max_error, "ssim": e.error.ssim,
+                "bytes_per_pixel": e.bytes_per_pixel,
+            })).collect::<Vec<_>>(),
+        });
+        std::fs::write(path, serde_json::to_string_pretty(&report)?)?;
+        println!("wrote {}", path.display());
+    }
+    floor.destroy(device);
+    gbuffer.destroy(device);
+    gpu_mesh.destroy(device);
+    drop(harness.finish());
+    Ok(())
+}

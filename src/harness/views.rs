@@ -1,0 +1,80 @@
+//! What the examples render: a scene (a glTF file or the built-in atrium) and a camera (given,
+//! named, the file's own, or framing the bounds), with the radius of influence that suits it.
+
+use super::raster::Mesh;
+use super::{atrium, scene};
+use glam::Vec3;
+use std::path::Path;
+
+/// A scene ready to render.
+pub struct View {
+    /// Its name for reports.
+    pub name: String,
+    /// Its triangles.
+    pub mesh: Mesh,
+    /// Camera position.
+    pub eye: Vec3,
+    /// Point looked at.
+    pub target: Vec3,
+    /// A radius of influence of about one metre in the scene's units.
+    pub radius: f32,
+    /// Load time in ms.
+    pub load_ms: f64,
+}
+
+/// (eye, target, radius) of the named views: `atrium`, `crytek`, `dabrovic`.
+pub fn named_view(name: &str) -> Option<(Vec3, Vec3, f32)> {
+    match name {
+        "atrium" => Some((atrium::ATRIUM_VIEW.0, atrium::ATRIUM_VIEW.1, 1.0)),
+        // Crytek Sponza is about 0.2 m per unit: a 1 m radius is 5 units.
+        "crytek" => Some((Vec3::new(-2.0, 12.0, 55.0), Vec3::new(-2.0, 18.0, -40.0), 5.0)),
+        "dabrovic" => Some((Vec3::new(13.0, 3.0, 0.0), Vec3::new(-10.0, 4.0, 0.0), 1.0)),
+        _ => None,
+    }
+}
+
+/// Parses `ex,ey,ez,tx,ty,tz`.
+pub fn parse_camera(s: &str) -> Result<(Vec3, Vec3), String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("--camera: {e}"))?;
+    if v.len() != 6 {
+        return Err("--camera takes six numbers: ex,ey,ez,tx,ty,tz".into());
+    }
+    Ok((Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5])))
+}
+
+/// Loads `scene` (the atrium when `None`) and picks the camera: `camera` if given, else the
+/// named `view`, else the file's first camera, else one framing the bounds.
+pub fn resolve(
+    scene: Option<&Path>,
+    camera: Option<&str>,
+    view: Option<&str>,
+) -> Result<View, Box<dyn std::error::Error>> {
+    let start = std::time::Instant::now();
+    let (mesh, cameras, name) = match scene {
+        Some(path) => {
+            let loaded = scene::load(path)?;
+            (loaded.mesh, loaded.cameras, path.display().to_string())
+        }
+        None => (atrium::atrium(), Vec::new(), "built-in atrium".to_string()),
+    };
+    let load_ms = start.elapsed().as_secs_f64() * 1e3;
+    let (lo, hi) = mesh.bounds();
+    let view = view.unwrap_or(if scene.is_none() { "atrium" } else { "gltf" });
+    let (eye, target, radius) = if let Some(c) = camera {
+        let (e, t) = parse_camera(c)?;
+        (e, t, 1.0)
+    } else if let Some(v) = named_view(view) {
+        v
+    } else if let Some(&(e, t)) = cameras.first() {
+        (e, t, 1.0)
+    } else {
+        // From outside one corner of the bounds, looking at the centre.
+        let centre = 0.5 * (lo + hi);
+        (centre + (hi - lo) * Vec3::new(0.6, 0.4, 0.9), centre, 0.02 * (hi - lo).length())
+    };
+    Ok(View { name, mesh, eye, target, radius, load_ms })
+}
