@@ -12,7 +12,7 @@ use mssao::harness::floor::FloorPass;
 use mssao::harness::ground_truth::{self, TraceSettings, Tracer};
 use mssao::harness::metrics::{self, ErrorMetrics};
 use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh};
-use mssao::harness::{views, Harness, HarnessOptions};
+use mssao::harness::{output, views, Harness, HarnessOptions};
 use mssao::{Camera, Config, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Settings};
 use serde_json::json;
 use std::path::PathBuf;
@@ -46,6 +46,9 @@ struct Args {
     /// Ground-truth cache directory.
     #[arg(long, default_value = "out/ground-truth")]
     cache: PathBuf,
+    /// Also write the ground truth and each configuration's AO and |error| as PNGs here.
+    #[arg(long)]
+    images: Option<PathBuf>,
     /// Small size, few rays, two configurations: for the test suite.
     #[arg(long)]
     quick: bool,
@@ -157,6 +160,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         start.elapsed().as_secs_f64()
     );
 
+    if let Some(dir) = &args.images {
+        std::fs::create_dir_all(dir)?;
+        let accessibility: Vec<f32> = gt.ao.iter().map(|v| 1.0 - v).collect();
+        output::write_png_gray(&dir.join("ground-truth.png"), w, h, &accessibility)?;
+    }
     let floor = FloorPass::new(&harness, &gbuffer.depth, &gbuffer.normal)?;
     let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
     let mut entries = Vec::new();
@@ -193,6 +201,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let ao: Vec<f32> =
             out.chunks_exact(2).map(|b| mssao::reference::f16_to_f32(u16::from_le_bytes([b[0], b[1]]))).collect();
         let error = metrics::compare(&ao, &gt.ao, &surface, w as usize, h as usize);
+        if let Some(dir) = &args.images {
+            std::fs::create_dir_all(dir)?;
+            let stem = label.replace([' ', ',', '(', ')'], "_");
+            let accessibility: Vec<f32> = ao.iter().map(|v| 1.0 - v).collect();
+            let diff: Vec<f32> = ao.iter().zip(&gt.ao).map(|(a, b)| (a - b).abs()).collect();
+            output::write_png_gray(&dir.join(format!("{stem}.png")), w, h, &accessibility)?;
+            output::write_png_gray(&dir.join(format!("{stem}-error.png")), w, h, &diff)?;
+        }
         entries.push(Entry {
             method: "MSSAO".into(),
             config: format!("{label}; {}", module.levels().reason),
