@@ -58,9 +58,11 @@
 //! - [`Mssao`] (`src/mssao.rs`): resources, descriptors, barriers; `record` is the frame's whole
 //!   data flow in one function.
 //! - [`passes`]: one file per compute pass, named after its shader in `glsl/`.
-//! - [`reference`]: the CPU twin of every pass, for tests.
+//! - [`reference`](mod@reference): the CPU twin of every pass, for tests.
 //! - [`settings`], [`frame`]: what the caller tunes and hands in.
 //! - `harness` (feature `harness`, on for tests and examples): the headless engine stand-in.
+
+#![warn(missing_docs)]
 
 pub mod error;
 pub mod frame;

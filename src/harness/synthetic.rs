@@ -9,18 +9,25 @@ use glam::{Mat4, Vec3};
 /// An analytic primitive.
 #[derive(Clone, Copy, Debug)]
 pub enum Prim {
-    /// Infinite plane through `point` with unit `normal`.
+    /// Infinite plane.
     Plane {
+        /// A point on it.
         point: Vec3,
+        /// Its unit normal.
         normal: Vec3,
     },
+    /// Sphere.
     Sphere {
+        /// Centre.
         center: Vec3,
+        /// Radius.
         radius: f32,
     },
     /// Axis-aligned box.
     Cuboid {
+        /// Lowest corner.
         min: Vec3,
+        /// Highest corner.
         max: Vec3,
     },
 }
