@@ -95,6 +95,9 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         out.push((format!("levels 5, r_max {r_max}"), Settings { r_max, ..base }));
     }
     out.push(("levels 5, no blur".into(), Settings { blur: false, ..base }));
+    for finest_samples in [8, 32] {
+        out.push((format!("levels 5, {finest_samples} finest samples"), Settings { finest_samples, ..base }));
+    }
     out
 }
 

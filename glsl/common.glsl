@@ -12,7 +12,8 @@ layout(set = 0, binding = 0, std140) uniform Frame {
     vec4 temporal;        // history weight, history valid (0/1), acceptance threshold, output accessibility (0/1)
     mat4 reproject;       // current eye space -> previous clip space
     mat4 normal_to_view;  // engine normal space -> eye space (upper 3x3)
-    uvec4 flags;          // normal encoding (0 signed, 1 unorm), apron, level count, history read index
+    uvec4 flags;          // normal encoding (0 signed, 1 unorm, 2 from depth), apron, level count, history read index
+    uvec4 counts;         // finest-level samples, unused x3
 } frame;
 
 // Per dispatch: which level, its size and the size of the level it reads.

@@ -101,6 +101,8 @@ pub struct FrameConstants {
     pub normal_to_view: [[f32; 4]; 4],
     /// Normal encoding (0 signed, 1 unorm, 2 from depth), apron, level count, history read index.
     pub flags: [u32; 4],
+    /// Finest-level samples, unused x3.
+    pub counts: [u32; 4],
 }
 
 impl FrameConstants {
@@ -164,6 +166,7 @@ impl FrameConstants {
             reproject: reproject.to_cols_array_2d(),
             normal_to_view: normal_to_view.to_cols_array_2d(),
             flags: [normal_encoding, settings.apron(), levels, history_read],
+            counts: [settings.finest_samples, 0, 0, 0],
         })
     }
 
@@ -245,5 +248,5 @@ impl LevelPush {
     }
 }
 
-const _: () = assert!(std::mem::size_of::<FrameConstants>() == 6 * 16 + 2 * 64 + 16);
+const _: () = assert!(std::mem::size_of::<FrameConstants>() == 6 * 16 + 2 * 64 + 2 * 16);
 const _: () = assert!(std::mem::size_of::<LevelPush>() == 32);

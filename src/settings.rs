@@ -68,6 +68,9 @@ pub struct Settings {
     pub normal_exponent: f32,
     /// Offset of the normal weight `((n.n_i + 1 + o) / (2 + o))^t_n` that keeps it above 0.
     pub normal_offset: f32,
+    /// Samples of the finest level's Poisson disk, 1 to 32 (published: 16). The finest pass
+    /// costs about in proportion.
+    pub finest_samples: u32,
     /// 3x3 bilateral blur of each coarse level's AO.
     pub blur: bool,
     /// Temporal filter: weight of the reprojected history in [0, 1); `None` is off.
@@ -91,6 +94,7 @@ impl Default for Settings {
             radius: 1.0,
             r_max: 5.0,
             depth_threshold: 1.0,
+            finest_samples: 16,
             depth_exponent: 16.0,
             depth_difference_scale: 0.2,
             normal_exponent: 8.0,
@@ -109,7 +113,7 @@ impl Default for Settings {
 /// Quality presets: each is [`Settings::default`] with fewer or more levels and samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Preset {
-    /// 4 levels, `r_max` 3: the cheapest; loses some large-scale AO.
+    /// 4 levels, `r_max` 3, 8 finest samples: the cheapest; loses some large-scale AO.
     Low,
     /// The published parameters (5 levels, `r_max` 5).
     Medium,
@@ -120,12 +124,12 @@ pub enum Preset {
 impl Settings {
     /// The settings of a preset for a scene whose radius of influence is `radius` units.
     pub fn preset(preset: Preset, radius: f32) -> Self {
-        let (levels, r_max) = match preset {
-            Preset::Low => (4, 3.0),
-            Preset::Medium => (5, 5.0),
-            Preset::High => (6, 6.0),
+        let (levels, r_max, finest_samples) = match preset {
+            Preset::Low => (4, 3.0, 8),
+            Preset::Medium => (5, 5.0, 16),
+            Preset::High => (6, 6.0, 16),
         };
-        Self { levels: Levels::Fixed(levels), r_max, radius, ..Self::default() }
+        Self { levels: Levels::Fixed(levels), r_max, finest_samples, radius, ..Self::default() }
     }
 
     /// Checks every field against its documented range.
@@ -150,6 +154,13 @@ impl Settings {
         check("radius", self.radius, self.radius > 0.0, "a finite radius > 0 scene units")?;
         check("r_max", self.r_max, (1.0..=8.0).contains(&self.r_max), "1 to 8 texels")?;
         check("depth_threshold", self.depth_threshold, self.depth_threshold >= 0.0, ">= 0")?;
+        if !(1..=32).contains(&self.finest_samples) {
+            return Err(Error::InvalidSetting {
+                name: "finest_samples",
+                value: self.finest_samples.to_string(),
+                expected: "1 to 32",
+            });
+        }
         check("depth_exponent", self.depth_exponent, (0.0..=64.0).contains(&self.depth_exponent), "0 to 64")?;
         check("depth_difference_scale", self.depth_difference_scale, self.depth_difference_scale >= 0.0, ">= 0")?;
         check("normal_exponent", self.normal_exponent, (0.0..=64.0).contains(&self.normal_exponent), "0 to 64")?;

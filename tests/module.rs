@@ -193,6 +193,7 @@ fn bad_settings_and_inputs_give_clear_errors_and_leave_nothing_behind() {
             "temporal_weight",
         ),
         (mssao::Config { settings: Settings { levels: Levels::Fixed(0), ..Settings::default() }, ..good }, "levels"),
+        (mssao::Config { settings: Settings { finest_samples: 33, ..Settings::default() }, ..good }, "finest_samples"),
     ];
     for (config, what) in cases {
         let err = mssao::Mssao::new(&ctx, &config).err().unwrap_or_else(|| panic!("{what}: accepted"));

@@ -17,6 +17,10 @@ fn settings() -> Settings {
     Settings { temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() }
 }
 
+fn with_samples(finest_samples: u32) -> Settings {
+    Settings { finest_samples, ..settings() }
+}
+
 /// Largest |a - b| and where.
 fn max_diff(a: impl IntoIterator<Item = f32>, b: impl IntoIterator<Item = f32>) -> (f32, usize) {
     a.into_iter()
@@ -27,8 +31,12 @@ fn max_diff(a: impl IntoIterator<Item = f32>, b: impl IntoIterator<Item = f32>) 
 }
 
 /// Runs one frame of every named scene and compares chain, levels and output with the CPU.
-fn compare_all_passes(depth_format: vk::Format, normal_format: vk::Format, normals_given: bool) {
-    let label = format!("{depth_format:?}/{normal_format:?}{}", if normals_given { "" } else { " (from depth)" });
+fn compare_all_passes(depth_format: vk::Format, normal_format: vk::Format, normals_given: bool, settings: Settings) {
+    let label = format!(
+        "{depth_format:?}/{normal_format:?}{}, {} finest samples",
+        if normals_given { "" } else { " (from depth)" },
+        settings.finest_samples
+    );
     let camera_of = |eye, target| scene::camera(eye, target, W as f32 / H as f32, 0.1, 100.0);
     let scenes = named_scenes();
     let first = scene::raycast(&scenes[0].1, &camera_of(scenes[0].2, scenes[0].3), W, H, 1.0);
@@ -38,12 +46,12 @@ fn compare_all_passes(depth_format: vk::Format, normal_format: vk::Format, norma
         let camera = camera_of(eye, target);
         engine.gbuffer = scene::raycast(&prims, &camera, W, H, 1.0);
         engine.upload().unwrap();
-        let mut module = engine.module(settings()).unwrap();
+        let mut module = engine.module(settings).unwrap();
         let levels = module.levels().count;
         engine.frame(&mut module, 0, camera, None).unwrap();
 
         let inputs = engine.inputs(0, camera, None);
-        let fc = FrameConstants::new(&settings(), module.extent(), levels, &inputs, false, 0).unwrap();
+        let fc = FrameConstants::new(&settings, module.extent(), levels, &inputs, false, 0).unwrap();
         let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
 
         for level in 1..levels as usize {
@@ -95,17 +103,23 @@ fn compare_all_passes(depth_format: vk::Format, normal_format: vk::Format, norma
 
 #[test]
 fn every_pass_matches_the_cpu_reference() {
-    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true);
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, settings());
+}
+
+#[test]
+fn eight_and_thirty_two_finest_samples_match_the_cpu_reference() {
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, with_samples(8));
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, with_samples(32));
 }
 
 #[test]
 fn normals_reconstructed_from_depth_match_the_cpu_reference() {
-    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false);
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, settings());
 }
 
 #[test]
 fn every_input_format_matches_the_cpu_reference() {
-    compare_all_passes(vk::Format::D16_UNORM, vk::Format::R8G8B8A8_UNORM, true);
-    compare_all_passes(vk::Format::X8_D24_UNORM_PACK32, vk::Format::A2B10G10R10_UNORM_PACK32, true);
-    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R8G8B8A8_SNORM, true);
+    compare_all_passes(vk::Format::D16_UNORM, vk::Format::R8G8B8A8_UNORM, true, settings());
+    compare_all_passes(vk::Format::X8_D24_UNORM_PACK32, vk::Format::A2B10G10R10_UNORM_PACK32, true, settings());
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R8G8B8A8_SNORM, true, settings());
 }

@@ -100,7 +100,7 @@ pub fn ao_poisson(fc: &FrameConstants, depth: &[f32], w: i32, h: i32, p: [i32; 2
     let r = projected_radius(fc, d, 1);
     let depth_at = |q: [i32; 2]| depth[(q[1] * w + q[0]) as usize];
     let mut acc = [0.0; 2];
-    for offset in poisson_disk() {
+    for offset in &poisson_disk()[..fc.counts[0] as usize] {
         let q = [(p[0] as f32 + 0.5 + offset.x * r).floor() as i32, (p[1] as f32 + 0.5 + offset.y * r).floor() as i32];
         if q == p {
             continue;
