@@ -69,7 +69,7 @@ void main() {
     vec3 n = ring_normal[rp.y * RING + rp.x];
     vec2 raw = ring_ao[rp.y * RING + rp.x];
     float ao = raw.x;
-    if (frame.ao_params.w != 0.0) {
+    if (BLUR) {
         // 3x3 bilateral blur, Gaussian 1-2-1 in each axis; the centre's weight is 4, never 0.
         float acc = 0.0, wsum = 0.0;
         [[unroll]] for (int oy = -1; oy <= 1; ++oy) {

@@ -50,7 +50,7 @@ void main() {
     if (d != 0.0) {
         vec3 pos = eye_position(p, 1u, d);
         vec3 n;
-        if (frame.flags.x == 2u) {
+        if (NORMAL_ENCODING == 2) {
             // The tile's apron (>= 1) holds the neighbours; outside the image counts as sky.
             float l = p.x > 0 ? tile_depth_at(p - ivec2(1, 0)) : 0.0;
             float r = p.x + 1 < extent.x ? tile_depth_at(p + ivec2(1, 0)) : 0.0;
@@ -59,7 +59,7 @@ void main() {
             n = normal_from_depths(p, d, l, r, u, dn);
         } else {
             vec3 raw = texelFetch(engine_normal, p, 0).xyz;
-            if (frame.flags.x == 1u) raw = raw * 2.0 - 1.0;
+            if (NORMAL_ENCODING == 1) raw = raw * 2.0 - 1.0;
             n = safe_normal(mat3(frame.normal_to_view) * raw, pos);
         }
         vec2 ao = ao_poisson(p, extent, d, n);

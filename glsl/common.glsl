@@ -16,6 +16,15 @@ layout(set = 0, binding = 0, std140) uniform Frame {
     uvec4 counts;         // finest-level samples, unused x3
 } frame;
 
+// Specialisation constants, fixed when the module builds its pipelines from the settings:
+// llvmpipe runs both sides of a branch under a mask, even a uniform one, so options are
+// compiled in rather than tested at run time. FrameConstants carries the same values for the
+// CPU reference.
+layout(constant_id = 0) const int FINEST_SAMPLES = 16;
+layout(constant_id = 1) const int NORMAL_ENCODING = 0; // 0 signed, 1 unorm (* 2 - 1), 2 from depth
+layout(constant_id = 2) const bool BLUR = true;
+layout(constant_id = 3) const bool TEMPORAL = true;
+
 // Per dispatch: which level, its size and the size of the level it reads.
 layout(push_constant) uniform Level {
     uvec2 dst_extent;

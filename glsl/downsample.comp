@@ -22,13 +22,13 @@ float engine_eye_depth(ivec2 p) {
 // image, reconstructed from the depths around it).
 void read_engine(ivec2 p, out float d, out vec3 n) {
     d = engine_eye_depth(p);
-    if (frame.flags.x == 2u) {
+    if (NORMAL_ENCODING == 2) {
         n = normal_from_depths(p, d > 0.0 ? d : 1.0, engine_eye_depth(p - ivec2(1, 0)), engine_eye_depth(p + ivec2(1, 0)),
                                engine_eye_depth(p - ivec2(0, 1)), engine_eye_depth(p + ivec2(0, 1)));
         return;
     }
     vec3 raw = texelFetch(engine_normal, p, 0).xyz;
-    if (frame.flags.x == 1u) raw = raw * 2.0 - 1.0;
+    if (NORMAL_ENCODING == 1) raw = raw * 2.0 - 1.0;
     n = safe_normal(mat3(frame.normal_to_view) * raw, eye_position(p, 1u, max(d, 1.0)));
 }
 

@@ -41,7 +41,7 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     return vec2(count > 0.0 ? sum / count : 0.0, count);
 }
 
-// AO of the pixel p at the finest level: the first `counts.x` points of the Poisson disk
+// AO of the pixel p at the finest level: the first FINEST_SAMPLES points of the Poisson disk
 // scaled by the projected radius, each offset rounded to the texel it lands in.
 vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
@@ -50,9 +50,7 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
     float r = projected_radius(d, 1u);
     vec2 centre = vec2(p) + 0.5;
     float sum = 0.0, count = 0.0;
-    int samples = int(frame.counts.x);
-    [[unroll]] for (int k = 0; k < POISSON_MAX; ++k) {
-        if (k >= samples) break;
+    [[unroll]] for (int k = 0; k < min(FINEST_SAMPLES, POISSON_MAX); ++k) {
         ivec2 q = ivec2(floor(centre + POISSON[k] * r));
         ao_sample(q, q == p ? 0.0 : 1.0, extent, ray, pos, n, sum, count);
     }

@@ -11,7 +11,7 @@ float history_depth(uint h) { return uintBitsToFloat(h & 0xFFFFFC00u); }
 // Blends the current occlusion of the pixel at eye position `pos` with last frame's, if the
 // point reprojects onto the previous frame's screen and its depth there agrees.
 float temporal_blend(vec3 pos, float ao, ivec2 extent) {
-    if (frame.temporal.y == 0.0) return ao;
+    if (!TEMPORAL || frame.temporal.y == 0.0) return ao;
     vec4 clip = frame.reproject * vec4(pos, 1.0);
     if (!(clip.w > 0.0)) return ao;
     vec2 uv = (clip.xy / clip.w) * 0.5 + 0.5;

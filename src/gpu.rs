@@ -232,14 +232,16 @@ pub struct ComputePipeline {
 }
 
 impl ComputePipeline {
-    /// Builds the pipeline from embedded SPIR-V; `bindings` are the descriptor types of
-    /// bindings 0, 1, ... (each a single descriptor unless `counts` says otherwise).
+    /// Builds the pipeline from embedded SPIR-V; `bindings` are (descriptor type, count) of
+    /// bindings 0, 1, ...; `specialization` gives specialisation constants 0, 1, ... as 32-bit
+    /// words (booleans as 0 or 1).
     pub fn new(
         device: &ash::Device,
         spirv: &[u32],
         bindings: &[(vk::DescriptorType, u32)],
         push_size: u32,
         immutable_sampler: Option<vk::Sampler>,
+        specialization: &[u32],
     ) -> Result<Self> {
         let samplers: Vec<vk::Sampler> = immutable_sampler.into_iter().collect();
         let binding_infos: Vec<_> = bindings
@@ -279,7 +281,7 @@ impl ComputePipeline {
                 return Err(crate::Error::Vulkan { call: "vkCreatePipelineLayout", result });
             }
         };
-        let pipeline = create_compute_pipeline(device, spirv, layout);
+        let pipeline = create_compute_pipeline(device, spirv, layout, specialization);
         match pipeline {
             Ok(pipeline) => Ok(Self { pipeline, layout, set_layout, push_size }),
             Err(e) => {
@@ -324,11 +326,24 @@ impl ComputePipeline {
     }
 }
 
-fn create_compute_pipeline(device: &ash::Device, spirv: &[u32], layout: vk::PipelineLayout) -> Result<vk::Pipeline> {
+fn create_compute_pipeline(
+    device: &ash::Device,
+    spirv: &[u32],
+    layout: vk::PipelineLayout,
+    specialization: &[u32],
+) -> Result<vk::Pipeline> {
     let module = unsafe { device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(spirv), None) }
         .vk("vkCreateShaderModule")?;
-    let stage =
-        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::COMPUTE).module(module).name(c"main");
+    let entries: Vec<vk::SpecializationMapEntry> = (0..specialization.len() as u32)
+        .map(|id| vk::SpecializationMapEntry { constant_id: id, offset: 4 * id, size: 4 })
+        .collect();
+    let data: Vec<u8> = specialization.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let specialization_info = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module)
+        .name(c"main")
+        .specialization_info(&specialization_info);
     let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout);
     let result = unsafe { device.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) };
     unsafe { device.destroy_shader_module(module, None) };

@@ -271,15 +271,24 @@ impl Mssao {
             });
         }
         let levels = settings.choose_levels(extent.width, extent.height);
+        let old_constants = specialization(&self.config);
         let rebuild = extent != self.config.extent || levels.count != self.levels.count;
         self.config.extent = extent;
         self.config.settings = settings;
         self.levels = levels;
         self.history_valid = false;
-        if rebuild {
+        let respecialise = specialization(&self.config) != old_constants;
+        if rebuild || respecialise {
             log::info!("mssao: rebuilding for {}x{}, {}", extent.width, extent.height, self.levels.reason);
             self.destroy_extent_resources();
-            if let Err(e) = self.create_extent_resources() {
+            // The descriptor sets come from the pipelines' set layouts: rebuilt together.
+            let rebuilt = if respecialise {
+                self.destroy_pipelines();
+                self.create_pipelines().and_then(|()| self.create_extent_resources())
+            } else {
+                self.create_extent_resources()
+            };
+            if let Err(e) = rebuilt {
                 // Leave the module empty but destroyable; record refuses until a good resize.
                 self.destroy_extent_resources();
                 return Err(e);
@@ -503,6 +512,21 @@ impl Mssao {
         }
     }
 
+    /// The passes' pipelines, specialised for the configuration.
+    fn create_pipelines(&mut self) -> Result<()> {
+        let constants = specialization(&self.config);
+        self.downsample = Some(downsample::pipeline(&self.device, self.sampler, &constants)?);
+        self.coarse = Some(coarse_level::pipeline(&self.device, &constants)?);
+        self.finest = Some(finest_level::pipeline(&self.device, self.sampler, &constants)?);
+        Ok(())
+    }
+
+    fn destroy_pipelines(&mut self) {
+        for pipeline in [self.downsample.take(), self.coarse.take(), self.finest.take()].into_iter().flatten() {
+            pipeline.destroy(&self.device);
+        }
+    }
+
     fn create_persistent(&mut self) -> Result<()> {
         let device = &self.device;
         let sampler_info = vk::SamplerCreateInfo::default()
@@ -513,9 +537,8 @@ impl Mssao {
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE);
         self.sampler = unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
-        self.downsample = Some(downsample::pipeline(device, self.sampler)?);
-        self.coarse = Some(coarse_level::pipeline(device)?);
-        self.finest = Some(finest_level::pipeline(device, self.sampler)?);
+        self.create_pipelines()?;
+        let device = &self.device;
 
         let size = self.uniform_stride * u64::from(self.config.frames_in_flight);
         let info = vk::BufferCreateInfo::default().size(size).usage(vk::BufferUsageFlags::UNIFORM_BUFFER);
@@ -662,10 +685,8 @@ impl Mssao {
 
     fn destroy_all(&mut self) {
         self.destroy_extent_resources();
+        self.destroy_pipelines();
         let device = &self.device;
-        for pipeline in [self.downsample.take(), self.coarse.take(), self.finest.take()].into_iter().flatten() {
-            pipeline.destroy(device);
-        }
         for image in [self.dummy_chain.take(), self.dummy_ao.take()].into_iter().flatten() {
             image.destroy(device);
         }
@@ -678,6 +699,18 @@ impl Mssao {
         self.uniforms = vk::Buffer::null();
         self.uniform_memory = vk::DeviceMemory::null();
     }
+}
+
+/// The specialisation constants of every pass (`glsl/common.glsl`): finest-level samples,
+/// normal encoding, blur, temporal filter.
+fn specialization(config: &Config) -> [u32; 4] {
+    let encoding = match config.normal_format {
+        None => crate::frame::NORMALS_FROM_DEPTH,
+        Some(vk::Format::A2B10G10R10_UNORM_PACK32 | vk::Format::R8G8B8A8_UNORM) => 1,
+        Some(_) => 0,
+    };
+    let s = &config.settings;
+    [s.finest_samples, encoding, u32::from(s.blur), u32::from(s.temporal_weight.is_some())]
 }
 
 /// The source of a newly created image's first barrier: contents discarded, ordered after all

@@ -38,6 +38,7 @@ impl PatternPass {
             &[(vk::DescriptorType::STORAGE_IMAGE, 1)],
             std::mem::size_of::<PatternPush>() as u32,
             None,
+            &[],
         )
         .unwrap();
         let image = h

@@ -249,3 +249,28 @@ fn memory_stays_within_16_bytes_per_pixel_and_levels_clamp_to_the_extent() {
     assert!(module.levels().reason.contains("clamped"));
     common::finish(engine, module);
 }
+
+#[test]
+fn changing_settings_respecialises_the_passes() {
+    let (w, h) = (40, 30);
+    let camera = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO, w as f32 / h as f32, 0.1, 100.0);
+    let mut engine = common::engine(scene::raycast(&floor_and_wall(), &camera, w, h, 1.0));
+    let mut module = engine.module(occlusion_settings()).unwrap();
+    engine.frame(&mut module, 0, camera, None).unwrap();
+    // Blur off, 8 finest samples, 3 levels: pipelines and images are rebuilt, and the output
+    // follows the reference for the new settings.
+    let changed = Settings { blur: false, finest_samples: 8, levels: Levels::Fixed(3), ..occlusion_settings() };
+    module.set_settings(changed).unwrap();
+    assert_eq!(module.levels().count, 3);
+    engine.frame(&mut module, 1, camera, None).unwrap();
+    let fc = engine.constants(&module, camera).unwrap();
+    let cpu = reference::run_frame(&fc, &engine.gbuffer, 3, &[]);
+    let gpu = engine.read_output(&module).unwrap();
+    let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(diff <= 1e-3, "after set_settings the output differs from the reference by {diff}");
+    assert!(matches!(
+        module.set_settings(Settings { finest_samples: 0, ..changed }),
+        Err(Error::InvalidSetting { .. })
+    ));
+    common::finish(engine, module);
+}

@@ -30,6 +30,7 @@ impl FloorPass {
             &[sampled, sampled, (vk::DescriptorType::STORAGE_IMAGE, 1)],
             8,
             Some(sampler),
+            &[],
         )?;
         let output = h.create_image(vk::Format::R16_SFLOAT, depth.extent, vk::ImageUsageFlags::STORAGE)?;
         let pool = gpu::create_descriptor_pool(

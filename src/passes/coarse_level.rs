@@ -9,13 +9,14 @@ use ash::vk;
 /// Workgroup side (the shader's tile).
 pub const GROUP: u32 = 16;
 
-pub(crate) fn pipeline(device: &ash::Device) -> Result<ComputePipeline> {
+pub(crate) fn pipeline(device: &ash::Device, specialization: &[u32]) -> Result<ComputePipeline> {
     ComputePipeline::new(
         device,
         crate::shaders::AO_COARSE_COMP,
         &[UNIFORM, STORAGE, STORAGE, STORAGE, STORAGE],
         std::mem::size_of::<crate::frame::LevelPush>() as u32,
         None,
+        specialization,
     )
 }
 

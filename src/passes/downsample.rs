@@ -9,13 +9,14 @@ use ash::vk;
 /// Workgroup side.
 pub const GROUP: u32 = 8;
 
-pub(crate) fn pipeline(device: &ash::Device, sampler: vk::Sampler) -> Result<ComputePipeline> {
+pub(crate) fn pipeline(device: &ash::Device, sampler: vk::Sampler, specialization: &[u32]) -> Result<ComputePipeline> {
     ComputePipeline::new(
         device,
         crate::shaders::DOWNSAMPLE_COMP,
         &[UNIFORM, SAMPLED, SAMPLED, STORAGE, STORAGE],
         std::mem::size_of::<crate::frame::LevelPush>() as u32,
         Some(sampler),
+        specialization,
     )
 }
 
