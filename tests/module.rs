@@ -13,6 +13,12 @@ fn occlusion_settings() -> Settings {
     Settings { temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() }
 }
 
+/// The floor-and-wall corner seen from the front, `size` x `size`.
+fn corner_gbuffer(size: u32) -> mssao::reference::GBuffer {
+    let camera = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO, 1.0, 0.1, 100.0);
+    scene::raycast(&floor_and_wall(), &camera, size, size, 1.0)
+}
+
 fn floor_and_wall() -> Vec<Prim> {
     vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y }, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }]
 }
@@ -170,13 +176,7 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
 
 #[test]
 fn bad_settings_and_inputs_give_clear_errors_and_leave_nothing_behind() {
-    let g = scene::raycast(
-        &floor_and_wall(),
-        &scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO, 1.0, 0.1, 100.0),
-        32,
-        32,
-        1.0,
-    );
+    let g = corner_gbuffer(32);
     let mut engine = common::engine(g);
     let ctx = engine.context();
     let good = engine.config(Settings::default(), 2);
@@ -223,13 +223,7 @@ fn bad_settings_and_inputs_give_clear_errors_and_leave_nothing_behind() {
 
 #[test]
 fn memory_stays_within_16_bytes_per_pixel_and_levels_clamp_to_the_extent() {
-    let g = scene::raycast(
-        &floor_and_wall(),
-        &scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO, 1.0, 0.1, 100.0),
-        8,
-        8,
-        1.0,
-    );
+    let g = corner_gbuffer(8);
     let engine = common::engine(g);
     let ctx = engine.context();
     let config =
