@@ -11,6 +11,7 @@ use mssao::frame::FrameConstants;
 use mssao::harness::floor::FloorPass;
 use mssao::harness::ground_truth::{self, TraceSettings, Tracer};
 use mssao::harness::metrics::{self, ErrorMetrics};
+use mssao::harness::peers::BlizzardSsao;
 use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh};
 use mssao::harness::{output, views, Harness, HarnessOptions};
 use mssao::{Camera, Config, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Settings};
@@ -222,6 +223,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         });
         module.destroy();
     }
+    // The peers, on the same G-buffer (left in compute-sampled reads by the module above).
+    let blizzard = BlizzardSsao::new(&harness, &gbuffer.depth, &gbuffer.normal)?;
+    for samples in if args.quick { vec![8] } else { vec![8, 16] } {
+        let times: Vec<f64> =
+            (0..args.frames + 2).map(|_| blizzard.run(&harness, &fc, samples)).collect::<Result<_, _>>()?;
+        let ao = blizzard.read_output(&harness)?;
+        entries.push(Entry {
+            method: "Blizzard".into(),
+            config: format!("{samples} samples, 4x4 blur"),
+            ms: median(times[2..].to_vec()),
+            passes: Vec::new(),
+            error: metrics::compare(&ao, &gt.ao, &surface, w as usize, h as usize),
+            bytes_per_pixel: 4.0,
+        });
+    }
+    blizzard.destroy(device);
     let floor_median = median(floor_ms);
 
     println!(

@@ -6,6 +6,7 @@
 // (max, average, count) of this level.
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
+#include "level_push.glsl"
 
 const int GROUP_SIZE = 16;
 layout(local_size_x = GROUP_SIZE, local_size_y = GROUP_SIZE) in;

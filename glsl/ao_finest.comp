@@ -5,6 +5,7 @@
 // the tile is read once into workgroup memory; the sampling apron is ceil(r_max).
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
+#include "level_push.glsl"
 
 // 8x8 tiles: measured 25% faster than 16x16 on lavapipe despite the larger apron share.
 const int GROUP_SIZE = 8;

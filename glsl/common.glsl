@@ -25,16 +25,6 @@ layout(constant_id = 1) const int NORMAL_ENCODING = 0; // 0 signed, 1 unorm (* 2
 layout(constant_id = 2) const bool BLUR = true;
 layout(constant_id = 3) const bool TEMPORAL = true;
 
-// Per dispatch: which level, its size and the size of the level it reads.
-layout(push_constant) uniform Level {
-    uvec2 dst_extent;
-    uvec2 src_extent;
-    uint level;
-    uint scale;       // 2^level
-    uint coarser;     // 1 when a coarser level exists to upsample from
-    uint pad;
-} pc;
-
 // Eye depth (positive distance along -z) from a depth-buffer value; 0 for sky or anything that
 // does not give a finite positive depth (infinite far plane, depth exactly at far).
 float eye_depth(float raw) {

@@ -6,6 +6,7 @@
 // that no parent averages across a depth edge. CPU twin: src/reference/downsample.rs.
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
+#include "level_push.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 1) uniform sampler2D engine_depth;

@@ -14,6 +14,7 @@ pub mod gbuffer;
 pub mod ground_truth;
 pub mod metrics;
 pub mod output;
+pub mod peers;
 pub mod raster;
 pub mod scene;
 pub mod synthetic;
