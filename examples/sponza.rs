@@ -123,7 +123,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Two timestamps around the G-buffer pass: the engine's own cost, for comparison.
     let query_info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2);
     let gbuffer_queries = unsafe { h.device.create_query_pool(&query_info, None) }?;
-    let period_ms = f64::from(h.properties.limits.timestamp_period) * 1e-6;
     for frame in 0..args.frames {
         let camera = orbit(frame);
         // The lit pass needs a light in eye space.
@@ -146,16 +145,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })?;
         output?;
         previous = Some(camera);
-        let mut stamps = [0u64; 2];
-        unsafe {
-            h.device.get_query_pool_results(
-                gbuffer_queries,
-                0,
-                &mut stamps,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
-            )
-        }?;
-        add_timing("g-buffer (engine)", (stamps[1] - stamps[0]) as f64 * period_ms);
+        add_timing("g-buffer (engine)", h.elapsed_ms(gbuffer_queries)?);
         if let Some(t) = module.timings(0)? {
             for pass in t {
                 add_timing(&pass.name, pass.ms);

@@ -378,6 +378,16 @@ impl Harness {
         result.map(|()| bytes)
     }
 
+    /// Milliseconds between timestamps 0 and 1 of `queries`, waiting for them (the caller has
+    /// submitted and waited for the work anyway).
+    pub fn elapsed_ms(&self, queries: vk::QueryPool) -> Result<f64, crate::Error> {
+        let mut stamps = [0u64; 2];
+        let flags = vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT;
+        unsafe { self.device.get_query_pool_results(queries, 0, &mut stamps, flags) }
+            .map_err(|result| crate::Error::Vulkan { call: "vkGetQueryPoolResults", result })?;
+        Ok(stamps[1].wrapping_sub(stamps[0]) as f64 * f64::from(self.properties.limits.timestamp_period) * 1e-6)
+    }
+
     /// Destroys the device while the messenger still listens, then returns every message
     /// recorded over the harness's life: the validation gate. Empty means clean.
     pub fn finish(mut self) -> Vec<ValidationMessage> {

@@ -214,17 +214,7 @@ impl BlizzardSsao {
             self.blur_pass.dispatch(device, cmd, self.blur_set, gpu::as_bytes(&push), extent, 8);
             device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 1);
         })?;
-        let mut stamps = [0u64; 2];
-        unsafe {
-            device.get_query_pool_results(
-                self.queries,
-                0,
-                &mut stamps,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
-            )
-        }
-        .vk("vkGetQueryPoolResults")?;
-        Ok((stamps[1] - stamps[0]) as f64 * f64::from(h.properties.limits.timestamp_period) * 1e-6)
+        h.elapsed_ms(self.queries)
     }
 
     /// The last result's values.
