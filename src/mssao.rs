@@ -339,7 +339,7 @@ impl Mssao {
             let dst = vk::Extent2D { width: push.dst_extent[0], height: push.dst_extent[1] };
             pipeline.dispatch(device, cmd, set, gpu::as_bytes(&push), dst, group);
             if !last {
-                gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, COMPUTE_READ);
+                gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);
             }
             stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
         };
@@ -719,15 +719,6 @@ const FRESH: ImageAccess = ImageAccess {
     stage: vk::PipelineStageFlags2::ALL_COMMANDS,
     access: vk::AccessFlags2::MEMORY_WRITE,
     layout: vk::ImageLayout::UNDEFINED,
-};
-
-/// What a pass reads of the previous pass's output: storage and sampled reads by compute.
-const COMPUTE_READ: ImageAccess = ImageAccess {
-    stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
-    access: vk::AccessFlags2::from_raw(
-        vk::AccessFlags2::SHADER_STORAGE_READ.as_raw() | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw(),
-    ),
-    layout: vk::ImageLayout::GENERAL,
 };
 
 fn check_extent(extent: vk::Extent2D, limits: &vk::PhysicalDeviceLimits) -> Result<()> {
