@@ -11,7 +11,7 @@ use mssao::frame::FrameConstants;
 use mssao::harness::floor::FloorPass;
 use mssao::harness::ground_truth::{self, TraceSettings, Tracer};
 use mssao::harness::metrics::{self, ErrorMetrics};
-use mssao::harness::peers::BlizzardSsao;
+use mssao::harness::peers::{Peer, PeerSsao};
 use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh};
 use mssao::harness::{output, views, Harness, HarnessOptions};
 use mssao::{Camera, Config, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Settings};
@@ -100,6 +100,27 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         out.push((format!("levels 5, {finest_samples} finest samples"), Settings { finest_samples, ..base }));
     }
     out
+}
+
+/// Each peer at two or three sample budgets; the middle one is its default.
+fn peer_sweep(quick: bool) -> Vec<Peer> {
+    if quick {
+        return vec![
+            Peer::Blizzard { samples: 8 },
+            Peer::Hbao { directions: 4, steps: 4 },
+            Peer::Gtao { slices: 2, steps: 2 },
+        ];
+    }
+    vec![
+        Peer::Blizzard { samples: 8 },
+        Peer::Blizzard { samples: 16 },
+        Peer::Hbao { directions: 4, steps: 4 },
+        Peer::Hbao { directions: 8, steps: 6 },
+        Peer::Hbao { directions: 16, steps: 8 },
+        Peer::Gtao { slices: 2, steps: 2 },
+        Peer::Gtao { slices: 3, steps: 3 },
+        Peer::Gtao { slices: 9, steps: 3 },
+    ]
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -224,21 +245,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         module.destroy();
     }
     // The peers, on the same G-buffer (left in compute-sampled reads by the module above).
-    let blizzard = BlizzardSsao::new(&harness, &gbuffer.depth, &gbuffer.normal)?;
-    for samples in if args.quick { vec![8] } else { vec![8, 16] } {
+    let peer_passes = PeerSsao::new(&harness, &gbuffer.depth, &gbuffer.normal)?;
+    for peer in peer_sweep(args.quick) {
         let times: Vec<f64> =
-            (0..args.frames + 2).map(|_| blizzard.run(&harness, &fc, samples)).collect::<Result<_, _>>()?;
-        let ao = blizzard.read_output(&harness)?;
+            (0..args.frames + 2).map(|_| peer_passes.run(&harness, &fc, peer)).collect::<Result<_, _>>()?;
+        let ao = peer_passes.read_output(&harness)?;
         entries.push(Entry {
-            method: "Blizzard".into(),
-            config: format!("{samples} samples, 4x4 blur"),
+            method: peer.name().into(),
+            config: format!("{}, 4x4 blur", peer.config()),
             ms: median(times[2..].to_vec()),
             passes: Vec::new(),
             error: metrics::compare(&ao, &gt.ao, &surface, w as usize, h as usize),
-            bytes_per_pixel: 4.0,
+            bytes_per_pixel: peer_passes.bytes_per_pixel(),
         });
     }
-    blizzard.destroy(device);
+    peer_passes.destroy(device);
     let floor_median = median(floor_ms);
 
     println!(

@@ -5,71 +5,114 @@ mod common;
 
 use glam::Vec3;
 use mssao::frame::FrameConstants;
-use mssao::harness::peers::{blizzard_reference, BlizzardSsao};
+use mssao::harness::peers::{peer_reference, Peer, PeerSsao};
 use mssao::harness::synthetic::{self as scene, named_scenes, Prim};
+use mssao::harness::TestEngine;
+use mssao::{Camera, Error};
+
+const PEERS: [Peer; 5] = [
+    Peer::Blizzard { samples: 8 },
+    Peer::Blizzard { samples: 16 },
+    Peer::Hbao { directions: 4, steps: 4 },
+    Peer::Hbao { directions: 8, steps: 6 },
+    Peer::Gtao { slices: 3, steps: 3 },
+];
+const SIZE: (u32, u32) = (80, 60);
+
+fn camera_of(eye: Vec3, target: Vec3) -> Camera {
+    scene::camera(eye, target, SIZE.0 as f32 / SIZE.1 as f32, 0.1, 100.0)
+}
+
+/// Uploads the scene seen from `camera` and returns the frame constants of the default settings.
+fn show(engine: &mut TestEngine, prims: &[Prim], camera: Camera) -> FrameConstants {
+    engine.gbuffer = scene::raycast(prims, &camera, SIZE.0, SIZE.1, 1.0);
+    engine.upload().unwrap();
+    let extent = ash::vk::Extent2D { width: SIZE.0, height: SIZE.1 };
+    FrameConstants::new(&mssao::Settings::default(), extent, 1, &engine.inputs(0, camera, None), false, 0).unwrap()
+}
+
+fn mean(v: &[f32]) -> f32 {
+    v.iter().sum::<f32>() / v.len() as f32
+}
 
 #[test]
-fn blizzard_ssao_matches_its_reference_leaves_planes_open_and_darkens_corners() {
-    let (w, h) = (80, 60);
-    let camera_of = |eye, target| scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
+fn every_peer_matches_its_cpu_twin_and_behaves_as_its_paper_says() {
     let scenes = named_scenes();
-    let first = scene::raycast(&scenes[0].1, &camera_of(scenes[0].2, scenes[0].3), w, h, 1.0);
+    let first = scene::raycast(&scenes[0].1, &camera_of(scenes[0].2, scenes[0].3), SIZE.0, SIZE.1, 1.0);
     let mut engine = common::engine(first);
-    let settings = mssao::Settings::default();
+    let peers = PeerSsao::new(&engine.h, &engine.depth, &engine.normal).unwrap();
     for (name, prims, eye, target) in scenes {
-        let camera = camera_of(eye, target);
-        engine.gbuffer = scene::raycast(&prims, &camera, w, h, 1.0);
-        engine.upload().unwrap();
-        let extent = ash::vk::Extent2D { width: w, height: h };
-        let fc = FrameConstants::new(&settings, extent, 1, &engine.inputs(0, camera, None), false, 0).unwrap();
-        let peer = BlizzardSsao::new(&engine.h, &engine.depth, &engine.normal).unwrap();
-        for samples in [8, 16] {
-            peer.run(&engine.h, &fc, samples).unwrap();
-            let gpu = peer.read_output(&engine.h).unwrap();
-            let cpu = blizzard_reference(&fc, &engine.gbuffer, samples);
-            assert!(gpu.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)), "{name}: out of range");
-            // Each sample is a yes/no test at a projected texel: where GPU and CPU round a
-            // projection or a depth comparison differently, one sample of one texel flips
-            // (1/samples before the blur). So the bound is on the mean and on how many texels
-            // differ at all, not on the worst texel.
+        let fc = show(&mut engine, &prims, camera_of(eye, target));
+        for peer in PEERS {
+            peers.run(&engine.h, &fc, peer).unwrap();
+            let gpu = peers.read_output(&engine.h).unwrap();
+            let cpu = peer_reference(&fc, &engine.gbuffer, peer).unwrap();
+            let label = format!("{name}, {} {}", peer.name(), peer.config());
+            assert!(gpu.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)), "{label}: out of range");
+            // Each sample lands on a texel chosen by floor() of a projected or rotated offset:
+            // where GPU and CPU round one differently (their sin, cos and divisions differ in
+            // the last bits), that sample of that texel changes. So the bound is on the mean
+            // and on how many texels differ at all, not on the worst texel.
             let diffs: Vec<f32> = gpu.iter().zip(&cpu).map(|(a, b)| (a - b).abs()).collect();
-            let mean = diffs.iter().sum::<f32>() / diffs.len() as f32;
             let off = diffs.iter().filter(|&&d| d > 1e-3).count();
-            eprintln!("{name}, {samples} samples: mean |gpu - cpu| {mean:.1e}, {off} of {} texels > 1e-3", diffs.len());
-            assert!(mean < 1e-3 && off * 100 <= diffs.len(), "{name}: {off} texels differ, mean {mean}");
-            let mean_ao = gpu.iter().sum::<f32>() / gpu.len() as f32;
-            if name == "tilted plane" {
-                // Point-sampled depth at the projected texel sits in front of a sample close to
-                // a tilted plane by up to a texel's depth step: the method's known self-occlusion.
-                eprintln!("  tilted plane self-occlusion: mean AO {mean_ao:.3}");
-            }
-            if name == "inner corner" {
-                // Occlusion gathers along the corner line (about 0.2 there after the blur).
-                let darkest = gpu.iter().cloned().fold(0.0f32, f32::max);
-                eprintln!("  inner corner: mean AO {mean_ao:.3}, darkest {darkest:.3}");
-                assert!(darkest > 0.15, "the corner should be occluded: darkest texel {darkest}");
+            eprintln!("{label}: mean |gpu - cpu| {:.1e}, {off} of {} texels > 1e-3", mean(&diffs), diffs.len());
+            assert!(mean(&diffs) < 1e-3 && off * 100 <= diffs.len(), "{label}: {off} texels differ");
+            let (mean_ao, darkest) = (mean(&gpu), gpu.iter().cloned().fold(0.0f32, f32::max));
+            eprintln!("  mean AO {mean_ao:.3}, darkest {darkest:.3}");
+            match (name, peer) {
+                // Point-sampled depth sits in front of samples near a tilted plane by up to a
+                // texel's depth step: Blizzard's known self-occlusion, which the horizon
+                // methods mostly avoid: HBAO's samples lie on the plane but, snapped to texel
+                // centres, off the direction's line, which its 10-degree angle bias mostly hides;
+                // GTAO integrates from the plane's own horizon.
+                ("tilted plane", Peer::Hbao { .. } | Peer::Gtao { .. }) => {
+                    assert!(mean_ao < 0.02, "{label}: an open plane is occluded ({mean_ao})")
+                }
+                // Occlusion gathers along the corner line.
+                ("inner corner", _) => assert!(darkest > 0.15, "{label}: the corner is open ({darkest})"),
+                _ => {}
             }
         }
-        peer.destroy(&engine.h.device);
     }
-    // A wall seen head-on has one depth everywhere: every sample flipped to its side lies in
-    // front of it, so nothing is occluded, exactly.
-    let camera = camera_of(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO);
-    engine.gbuffer = scene::raycast(&[Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }], &camera, w, h, 1.0);
-    engine.upload().unwrap();
+    // A wall seen head-on has one depth everywhere: nothing rises above HBAO's horizon and no
+    // Blizzard sample lies behind it. GTAO measures horizons from the view vector, which is
+    // not the normal away from the centre: its samples, snapped to texel centres as XeGTAO
+    // snaps them, leave the slice and catch a little of the plane (the same as on the tilted
+    // plane).
+    let fc =
+        show(&mut engine, &[Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }], camera_of(4.0 * Vec3::Z, Vec3::ZERO));
+    for peer in PEERS {
+        peers.run(&engine.h, &fc, peer).unwrap();
+        let out = peers.read_output(&engine.h).unwrap();
+        match peer {
+            Peer::Gtao { .. } => assert!(mean(&out) < 0.02, "GTAO on a head-on wall: mean {}", mean(&out)),
+            _ => assert!(out.iter().all(|&v| v == 0.0), "{} on a head-on wall", peer.name()),
+        }
+    }
+    peers.destroy(&engine.h.device);
+    common::assert_no_messages(engine.finish());
+}
+
+#[test]
+fn peer_budgets_out_of_range_are_refused() {
+    let g = scene::raycast(&[], &camera_of(Vec3::Z, Vec3::ZERO), 4, 4, 1.0);
+    let engine = common::engine(g);
+    let peers = PeerSsao::new(&engine.h, &engine.depth, &engine.normal).unwrap();
     let fc = FrameConstants::new(
-        &settings,
-        ash::vk::Extent2D { width: w, height: h },
+        &mssao::Settings::default(),
+        ash::vk::Extent2D { width: 4, height: 4 },
         1,
-        &engine.inputs(0, camera, None),
+        &engine.inputs(0, camera_of(Vec3::Z, Vec3::ZERO), None),
         false,
         0,
     )
     .unwrap();
-    let peer = BlizzardSsao::new(&engine.h, &engine.depth, &engine.normal).unwrap();
-    peer.run(&engine.h, &fc, 16).unwrap();
-    let out = peer.read_output(&engine.h).unwrap();
-    assert!(out.iter().all(|&v| v == 0.0), "a head-on wall is unoccluded");
-    peer.destroy(&engine.h.device);
+    for bad in
+        [Peer::Blizzard { samples: 17 }, Peer::Hbao { directions: 0, steps: 4 }, Peer::Gtao { slices: 2, steps: 33 }]
+    {
+        assert!(matches!(peers.run(&engine.h, &fc, bad), Err(Error::InvalidSetting { .. })), "{bad:?}");
+        assert!(matches!(peer_reference(&fc, &engine.gbuffer, bad), Err(Error::InvalidSetting { .. })), "{bad:?}");
+    }
+    peers.destroy(&engine.h.device);
     common::assert_no_messages(engine.finish());
 }

@@ -1,8 +1,8 @@
 #version 460
-// The blur of the Blizzard-style peer: a 4x4 box over the rotation tile, taking only
-// neighbours within 10% of the pixel's eye depth (see peer_blizzard.glsl).
+// The blur every peer ends with: a 4x4 box over the noise tile, taking only neighbours within
+// 10% of the pixel's eye depth (Filion & McNaughton's blur; see peer_common.glsl).
 #include "common.glsl"
-#include "peer_blizzard.glsl"
+#include "peer_common.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 1) uniform sampler2D engine_depth;

@@ -1,0 +1,343 @@
+//! Peer methods for the evaluation, fed the same G-buffer as the module and writing occlusion
+//! in the same convention (R16F, 0 = open). Each is a raw pass (`glsl/peer_<name>.comp`, CPU
+//! twin in `peers/<name>.rs`) followed by the shared 4x4 depth-aware blur
+//! (`glsl/peer_blur.comp`, [`tile_blur`]) that removes the 4x4 noise tile every peer uses.
+//!
+//! - [`Peer::Blizzard`]: Filion & McNaughton 2008 (StarCraft II).
+//! - [`Peer::Hbao`]: Bavoil, Sainz & Dimitrov 2008.
+//! - [`Peer::Gtao`]: Jimenez, Wu, Pesce & Jarabo 2016, as in Intel's XeGTAO.
+
+mod blizzard;
+mod gtao;
+mod hbao;
+
+use super::{Harness, HostBuffer};
+use crate::error::{Error, Result, VkContext};
+use crate::frame::FrameConstants;
+use crate::gpu::{self, ComputePipeline, GpuImage, ImageAccess, ImageDescriptor};
+use crate::reference::{f16_round, GBuffer};
+use ash::vk;
+use glam::{Vec2, Vec3};
+
+/// A peer method and its sample budget.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Peer {
+    /// Blizzard-style SSAO: `samples` points of the 16-point sphere kernel.
+    Blizzard {
+        /// Kernel points, 1 to 16.
+        samples: u32,
+    },
+    /// HBAO: `directions` screen directions, `steps` samples along each.
+    Hbao {
+        /// Directions, 1 to 32.
+        directions: u32,
+        /// Steps per direction, 1 to 32.
+        steps: u32,
+    },
+    /// GTAO: `slices` slices through the view vector, `steps` samples on each side of each.
+    Gtao {
+        /// Slices, 1 to 32.
+        slices: u32,
+        /// Steps per side, 1 to 32.
+        steps: u32,
+    },
+}
+
+impl Peer {
+    /// The method's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Peer::Blizzard { .. } => "Blizzard",
+            Peer::Hbao { .. } => "HBAO",
+            Peer::Gtao { .. } => "GTAO",
+        }
+    }
+
+    /// The sample budget in words.
+    pub fn config(&self) -> String {
+        match *self {
+            Peer::Blizzard { samples } => format!("{samples} samples"),
+            Peer::Hbao { directions, steps } => format!("{directions} directions x {steps} steps"),
+            Peer::Gtao { slices, steps } => format!("{slices} slices x 2x{steps} steps"),
+        }
+    }
+
+    /// Depth-buffer samples per pixel (the blur's 16 not counted).
+    pub fn samples_per_pixel(&self) -> u32 {
+        match *self {
+            Peer::Blizzard { samples } => samples,
+            Peer::Hbao { directions, steps } => directions * steps,
+            Peer::Gtao { slices, steps } => 2 * slices * steps,
+        }
+    }
+
+    /// (count, steps) as the shaders take them, after checking the ranges.
+    fn counts(&self) -> Result<[u32; 2]> {
+        let (count, steps, max_count) = match *self {
+            Peer::Blizzard { samples } => (samples, 1, blizzard::MAX_SAMPLES),
+            Peer::Hbao { directions, steps } => (directions, steps, 32),
+            Peer::Gtao { slices, steps } => (slices, steps, 32),
+        };
+        if !(1..=max_count).contains(&count) || !(1..=32).contains(&steps) {
+            return Err(Error::InvalidSetting {
+                name: "peer sample budget",
+                value: format!("{self:?}"),
+                expected: "1 to 16 Blizzard samples; 1 to 32 directions, slices and steps",
+            });
+        }
+        Ok([count, steps])
+    }
+}
+
+const BAYER_4X4: [u32; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+
+/// `tile_noise()` of `glsl/peer_common.glsl`: a rotation and a step jitter in [0, 1).
+fn tile_noise(p: [i32; 2]) -> Vec2 {
+    let i = ((p[1] & 3) * 4 + (p[0] & 3)) as usize;
+    Vec2::new((BAYER_4X4[i] as f32 + 0.5) / 16.0, (i as f32 * 0.618_034 + 0.5).fract())
+}
+
+/// `peer_radius_pixels()`: d_max projected to pixels at eye depth `d`, capped at 0.1 x height.
+fn radius_pixels(fc: &FrameConstants, d: f32) -> f32 {
+    (0.1 * fc.extent[1]).min(fc.ao_params[0] * 0.5 * fc.extent[1] * fc.proj[1].abs() / d)
+}
+
+/// `eye_direction()`: the eye-space direction of a screen direction at constant depth.
+fn eye_direction(fc: &FrameConstants, screen: Vec2) -> Vec3 {
+    Vec3::new(2.0 * fc.extent[2] / fc.proj[0] * screen.x, 2.0 * fc.extent[3] / fc.proj[1] * screen.y, 0.0)
+}
+
+/// The texel a screen offset from the centre of `p` lands in.
+fn offset_texel(p: [i32; 2], offset: Vec2) -> [i32; 2] {
+    [(p[0] as f32 + 0.5 + offset.x).floor() as i32, (p[1] as f32 + 0.5 + offset.y).floor() as i32]
+}
+
+/// The eye depths of a G-buffer (0 = sky) with the lookup the shaders' `peer_depth()` makes.
+struct EyeDepths {
+    depth: Vec<f32>,
+    width: i32,
+    height: i32,
+}
+
+impl EyeDepths {
+    fn new(fc: &FrameConstants, g: &GBuffer) -> Self {
+        Self {
+            depth: g.depth.iter().map(|&z| fc.eye_depth(z)).collect(),
+            width: g.width as i32,
+            height: g.height as i32,
+        }
+    }
+
+    /// Eye depth at `q`, 0 outside the image.
+    fn at(&self, q: [i32; 2]) -> f32 {
+        if q[0] < 0 || q[1] < 0 || q[0] >= self.width || q[1] >= self.height {
+            return 0.0;
+        }
+        self.depth[(q[1] * self.width + q[0]) as usize]
+    }
+}
+
+/// CPU twin of a peer's raw pass and blur: occlusion per texel, as the GPU writes it.
+pub fn peer_reference(fc: &FrameConstants, g: &GBuffer, peer: Peer) -> Result<Vec<f32>> {
+    let [count, steps] = peer.counts()?;
+    let depths = EyeDepths::new(fc, g);
+    let mut raw = vec![0.0f32; depths.depth.len()];
+    for y in 0..depths.height {
+        for x in 0..depths.width {
+            let i = (y * depths.width + x) as usize;
+            let d = depths.depth[i];
+            if d == 0.0 {
+                continue;
+            }
+            let p = [x, y];
+            let pos = fc.eye_position(p, 1, d);
+            let n = crate::reference::safe_normal(g.normal[i], pos);
+            let ao = match peer {
+                Peer::Blizzard { .. } => blizzard::raw_occlusion(fc, &depths, p, pos, n, count),
+                Peer::Hbao { .. } => hbao::raw_occlusion(fc, &depths, p, pos, n, count, steps),
+                Peer::Gtao { .. } => gtao::raw_occlusion(fc, &depths, p, pos, n, count, steps),
+            };
+            raw[i] = f16_round(ao);
+        }
+    }
+    Ok(tile_blur(&depths, &raw))
+}
+
+/// CPU twin of `glsl/peer_blur.comp`: the 4x4 box over the noise tile, taking neighbours within
+/// 10% of the texel's eye depth.
+fn tile_blur(depths: &EyeDepths, raw: &[f32]) -> Vec<f32> {
+    let (w, h) = (depths.width, depths.height);
+    let mut out = vec![0.0f32; raw.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let d = depths.at([x, y]);
+            if d == 0.0 {
+                continue;
+            }
+            let (mut sum, mut count) = (0.0, 0.0);
+            for oy in -2..=1 {
+                for ox in -2..=1 {
+                    let q = [(x + ox).clamp(0, w - 1), (y + oy).clamp(0, h - 1)];
+                    let dq = depths.at(q);
+                    if dq != 0.0 && (dq - d).abs() < 0.1 * d {
+                        sum += raw[(q[1] * w + q[0]) as usize];
+                        count += 1.0;
+                    }
+                }
+            }
+            out[(y * w + x) as usize] = f16_round(if count > 0.0 { sum / count } else { 0.0 });
+        }
+    }
+    out
+}
+
+#[repr(C)]
+#[derive(Clone, Copy)]
+struct PeerPush {
+    extent: [u32; 2],
+    count: u32,
+    steps: u32,
+}
+
+/// The peers on the GPU: a raw pass per method, the shared blur, their images, descriptors and
+/// timestamps.
+pub struct PeerSsao {
+    /// Raw passes, in the order of [`Peer`]'s variants.
+    raw_passes: [ComputePipeline; 3],
+    blur_pass: ComputePipeline,
+    sampler: vk::Sampler,
+    pool: vk::DescriptorPool,
+    raw_sets: [vk::DescriptorSet; 3],
+    blur_set: vk::DescriptorSet,
+    uniforms: HostBuffer,
+    raw: GpuImage,
+    /// The result (R16F occlusion), in GENERAL after `run`.
+    pub output: GpuImage,
+    queries: vk::QueryPool,
+}
+
+impl PeerSsao {
+    /// Creates the passes reading `depth` and `normal` (eye-space normals, sampled, in
+    /// SHADER_READ_ONLY_OPTIMAL when run).
+    pub fn new(h: &Harness, depth: &GpuImage, normal: &GpuImage) -> Result<Self> {
+        let device = &h.device;
+        let sampler =
+            unsafe { device.create_sampler(&vk::SamplerCreateInfo::default(), None) }.vk("vkCreateSampler")?;
+        let bindings = [
+            (vk::DescriptorType::UNIFORM_BUFFER, 1),
+            (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1),
+            (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1),
+            (vk::DescriptorType::STORAGE_IMAGE, 1),
+            (vk::DescriptorType::STORAGE_IMAGE, 1),
+        ];
+        let push = std::mem::size_of::<PeerPush>() as u32;
+        let pipeline = |spirv| ComputePipeline::new(device, spirv, &bindings, push, Some(sampler), &[]);
+        let raw_passes = [
+            pipeline(crate::shaders::PEER_BLIZZARD_COMP)?,
+            pipeline(crate::shaders::PEER_HBAO_COMP)?,
+            pipeline(crate::shaders::PEER_GTAO_COMP)?,
+        ];
+        let blur_pass = pipeline(crate::shaders::PEER_BLUR_COMP)?;
+        let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+        let raw = h.create_image(vk::Format::R16_SFLOAT, depth.extent, usage)?;
+        let output = h.create_image(vk::Format::R16_SFLOAT, depth.extent, usage)?;
+        let pool = gpu::create_descriptor_pool(
+            device,
+            4,
+            &[
+                (vk::DescriptorType::UNIFORM_BUFFER, 4),
+                (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 8),
+                (vk::DescriptorType::STORAGE_IMAGE, 8),
+            ],
+        )?;
+        let mut sets = [vk::DescriptorSet::null(); 4];
+        for (set, pass) in sets.iter_mut().zip(raw_passes.iter().chain([&blur_pass])) {
+            *set = gpu::allocate_set(device, pool, pass.set_layout)?;
+        }
+        let size = std::mem::size_of::<FrameConstants>() as u64;
+        let uniforms = HostBuffer::new(h, size, vk::BufferUsageFlags::UNIFORM_BUFFER)?;
+        let image = |binding, ty, view, layout| ImageDescriptor { binding, array_element: 0, ty, view, layout };
+        let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+        let storage = vk::DescriptorType::STORAGE_IMAGE;
+        let read_only = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+        for set in sets {
+            gpu::write_uniform_descriptor(device, set, 0, uniforms.buffer, 0, size);
+            gpu::write_image_descriptors(
+                device,
+                set,
+                &[
+                    image(1, sampled, depth.view, read_only),
+                    image(2, sampled, normal.view, read_only),
+                    image(3, storage, raw.view, vk::ImageLayout::GENERAL),
+                    image(4, storage, output.view, vk::ImageLayout::GENERAL),
+                ],
+            );
+        }
+        let query_info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2);
+        let queries = unsafe { device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
+        let [a, b, c, blur_set] = sets;
+        Ok(Self { raw_passes, blur_pass, sampler, pool, raw_sets: [a, b, c], blur_set, uniforms, raw, output, queries })
+    }
+
+    /// Runs `peer`'s raw pass and the blur once; returns their GPU time in ms. The inputs must
+    /// be in SHADER_READ_ONLY_OPTIMAL after their last writes were made visible (as the module
+    /// leaves them).
+    pub fn run(&self, h: &Harness, fc: &FrameConstants, peer: Peer) -> Result<f64> {
+        let [count, steps] = peer.counts()?;
+        let method = match peer {
+            Peer::Blizzard { .. } => 0,
+            Peer::Hbao { .. } => 1,
+            Peer::Gtao { .. } => 2,
+        };
+        self.uniforms.write(&h.device, gpu::as_bytes(fc));
+        let device = &h.device;
+        let extent = self.output.extent;
+        let push = PeerPush { extent: [extent.width, extent.height], count, steps };
+        let previous = ImageAccess { stage: vk::PipelineStageFlags2::ALL_COMMANDS, ..ImageAccess::UNDEFINED };
+        h.one_shot(|cmd| unsafe {
+            device.cmd_reset_query_pool(cmd, self.queries, 0, 2);
+            let color = vk::ImageAspectFlags::COLOR;
+            gpu::cmd_barriers(
+                device,
+                cmd,
+                &[
+                    gpu::image_barrier(self.raw.image, color, previous, ImageAccess::COMPUTE_STORAGE),
+                    gpu::image_barrier(self.output.image, color, previous, ImageAccess::COMPUTE_STORAGE),
+                ],
+            );
+            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 0);
+            let raw_pass = &self.raw_passes[method];
+            raw_pass.dispatch(device, cmd, self.raw_sets[method], gpu::as_bytes(&push), extent, 8);
+            gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);
+            self.blur_pass.dispatch(device, cmd, self.blur_set, gpu::as_bytes(&push), extent, 8);
+            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 1);
+        })?;
+        h.elapsed_ms(self.queries)
+    }
+
+    /// The last result's values.
+    pub fn read_output(&self, h: &Harness) -> Result<Vec<f32>> {
+        let bytes = h.read_image(&self.output, 2, ImageAccess::COMPUTE_STORAGE)?;
+        Ok(bytes.chunks_exact(2).map(|b| crate::reference::f16_to_f32(u16::from_le_bytes([b[0], b[1]]))).collect())
+    }
+
+    /// GPU memory of its images per pixel (raw and output, R16F each).
+    pub fn bytes_per_pixel(&self) -> f64 {
+        4.0
+    }
+
+    /// Destroys everything it made.
+    pub fn destroy(&self, device: &ash::Device) {
+        unsafe {
+            device.destroy_query_pool(self.queries, None);
+            device.destroy_descriptor_pool(self.pool, None);
+            device.destroy_sampler(self.sampler, None);
+        }
+        self.uniforms.destroy(device);
+        self.raw.destroy(device);
+        self.output.destroy(device);
+        for pass in self.raw_passes.iter().chain([&self.blur_pass]) {
+            pass.destroy(device);
+        }
+    }
+}
