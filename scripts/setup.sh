@@ -17,7 +17,7 @@ combined="$combined_dir/libshaderc_combined.a"
 
 packages=(
   mesa-vulkan-drivers vulkan-validationlayers libvulkan1 libvulkan-dev vulkan-tools
-  libshaderc-dev glslang-dev glslang-tools spirv-tools
+  libshaderc-dev glslang-dev glslang-tools spirv-tools fonts-dejavu-core
 )
 
 sudo_cmd=()

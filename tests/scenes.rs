@@ -286,5 +286,19 @@ fn the_evaluation_quick_mode_writes_a_complete_report_of_finite_figures() {
     let status =
         std::process::Command::new(&example).args(["--quick", "--cache"]).arg(dir.join("cache")).status().unwrap();
     assert!(status.success());
-    assert!(std::fs::read_dir(dir.join("cache")).unwrap().count() == 3, "one cached ground truth: ao, error, key");
+    let cached_files =
+        std::fs::read_dir(dir.join("cache")).unwrap().filter(|e| e.as_ref().unwrap().path().is_file()).count();
+    assert!(cached_files == 3, "one cached ground truth for the main view: ao, error, key");
+    // The plot and the temporal study are part of the report.
+    assert!(dir.join("report.png").is_file(), "no Pareto plot");
+    let temporal = &report["temporal"];
+    assert!(finite(&temporal["frames"], "temporal frames") >= 2.0);
+    for row in temporal["rows"].as_array().expect("temporal rows") {
+        for field in ["flicker", "static_error", "disocclusion_error"] {
+            finite(&row[field], field);
+        }
+    }
+    for precision in ["fp16", "fp32"] {
+        finite(&report["precision"][precision]["rmse"], "precision rmse");
+    }
 }

@@ -2,18 +2,25 @@
 //! ray-traced ground truth on the same G-buffer.
 //!
 //! `cargo run --release --example evaluate -- --scene PATH --view crytek --size 1024 --json report.json`
-//! (the built-in atrium without `--scene`; `--quick` for a small, fast run).
+//! (the built-in atrium without `--scene`; `--quick` for a small, fast run). Writes the table,
+//! the JSON report, the Pareto plot (`--plot`, default beside the report) and the temporal study
+//! over a camera path (`temporal.rs`).
+
+mod plot;
+mod temporal;
 
 use ash::vk;
 use clap::Parser;
 use glam::{Mat4, Vec3};
 use mssao::frame::FrameConstants;
 use mssao::harness::floor::FloorPass;
-use mssao::harness::ground_truth::{self, TraceSettings, Tracer};
+use mssao::harness::ground_truth::{self, GroundTruth, TraceSettings, Tracer};
 use mssao::harness::metrics::{self, ErrorMetrics};
 use mssao::harness::peers::{Peer, PeerSsao};
 use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh};
+use mssao::harness::views::View;
 use mssao::harness::{output, views, Harness, HarnessOptions};
+use mssao::reference::{GBuffer, Precision};
 use mssao::{Camera, Config, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Settings};
 use serde_json::json;
 use std::path::PathBuf;
@@ -50,9 +57,66 @@ struct Args {
     /// Also write the ground truth and each configuration's AO and |error| as PNGs here.
     #[arg(long)]
     images: Option<PathBuf>,
-    /// Small size, few rays, two configurations: for the test suite.
+    /// The Pareto plot (PNG); default: the report's path with `.png`.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Frames of the temporal study's camera path (0: no study).
+    #[arg(long, default_value_t = 10)]
+    path_frames: usize,
+    /// Ground-truth rays per texel on the path (traced for every frame, at half the size).
+    #[arg(long, default_value_t = 128)]
+    path_rays: u32,
+    /// Small size, few rays, few configurations: for the test suite.
     #[arg(long)]
     quick: bool,
+}
+
+/// What a ground truth is traced for.
+pub struct TraceRequest<'a> {
+    pub view: &'a View,
+    pub eye: Vec3,
+    pub target: Vec3,
+    /// Distinguishes traces of one view (the main image, frames of a path).
+    pub label: &'a str,
+    pub g: &'a GBuffer,
+    pub fc: &'a FrameConstants,
+    pub camera: &'a Camera,
+    pub radius: f32,
+    pub rays: u32,
+    pub seed: u64,
+}
+
+/// The ground truth of a request, from `cache` when traced before (keyed by everything it
+/// depends on), else traced with a progress bar and stored.
+pub fn ground_truth(
+    cache: &std::path::Path,
+    r: &TraceRequest,
+) -> Result<(GroundTruth, bool), Box<dyn std::error::Error>> {
+    let (w, h) = (r.g.width, r.g.height);
+    let mesh_sum: f64 = r.view.mesh.positions.iter().map(|p| f64::from(p.x + 2.0 * p.y + 3.0 * p.z)).sum();
+    let key = format!(
+        "mssao ground truth v1\nscene {}\ntriangles {} positions-sum {mesh_sum:.6}\neye {:?} target {:?}\nsize {w}x{h}\nradius {}\nrays {}\n{}",
+        r.view.name,
+        r.view.mesh.triangle_count(),
+        r.eye,
+        r.target,
+        r.radius,
+        r.rays,
+        if r.seed == 1 { String::new() } else { format!("seed {}\n", r.seed) },
+    );
+    Ok(ground_truth::load_or_trace(cache, &key, w, h, r.rays, || {
+        let tracer = Tracer::new(&r.view.mesh);
+        let progress = |rows: usize| {
+            if rows % 16 == 0 || rows == h as usize {
+                let done = rows * 30 / h as usize;
+                eprint!("\rground truth, {} [{}{}] {rows}/{h} rows", r.label, "#".repeat(done), " ".repeat(30 - done));
+            }
+        };
+        let settings = TraceSettings { radius: r.radius, rays: r.rays, seed: r.seed };
+        let gt = tracer.trace(r.fc, r.g, r.camera, settings, &progress);
+        eprintln!();
+        gt
+    })?)
 }
 
 struct Entry {
@@ -155,28 +219,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let constants_inputs = gbuffer.inputs(0, camera, None);
     let fc = FrameConstants::new(&Settings { radius, ..Settings::default() }, extent, 1, &constants_inputs, false, 0)?;
     let surface: Vec<bool> = (0..(w * h) as i32).map(|i| g.texel(&fc, [i % w as i32, i / w as i32]).0 != 0.0).collect();
-    let mesh_sum: f64 = view.mesh.positions.iter().map(|p| f64::from(p.x + 2.0 * p.y + 3.0 * p.z)).sum();
-    let key = format!(
-        "mssao ground truth v1\nscene {}\ntriangles {} positions-sum {mesh_sum:.6}\neye {:?} target {:?}\nsize {w}x{h}\nradius {radius}\nrays {}\n",
-        view.name,
-        view.mesh.triangle_count(),
-        view.eye,
-        view.target,
-        args.rays
-    );
     let start = std::time::Instant::now();
-    let (gt, cached) = ground_truth::load_or_trace(&args.cache, &key, w, h, args.rays, || {
-        let tracer = Tracer::new(&view.mesh);
-        let progress = |rows: usize| {
-            if rows % 16 == 0 || rows == h as usize {
-                let done = rows * 30 / h as usize;
-                eprint!("\rground truth [{}{}] {rows}/{h} rows", "#".repeat(done), " ".repeat(30 - done));
-            }
-        };
-        let gt = tracer.trace(&fc, &g, &camera, TraceSettings { radius, rays: args.rays, seed: 1 }, &progress);
-        eprintln!();
-        gt
-    })?;
+    let request = TraceRequest {
+        view: &view,
+        eye: view.eye,
+        target: view.target,
+        label: "main view",
+        g: &g,
+        fc: &fc,
+        camera: &camera,
+        radius,
+        rays: args.rays,
+        seed: 1,
+    };
+    let (gt, cached) = ground_truth(&args.cache, &request)?;
     let gt_error = gt.mean_std_error(&surface);
     println!(
         "ground truth: {} rays per texel, mean standard error {gt_error:.4}, {} in {:.1} s",
@@ -275,6 +331,77 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("floor pass: {floor_median:.2} ms; ground truth's own mean standard error {gt_error:.4}");
 
+    // Storage precision of the intermediates: the GPU stores them as f16; the CPU reference
+    // runs the default configuration with f16 and with f32 storage on the same G-buffer.
+    let default_settings =
+        Settings { radius, temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() };
+    let levels = match default_settings.levels {
+        Levels::Fixed(l) => l,
+        Levels::Auto { .. } => 5,
+    };
+    let precision_fc = FrameConstants::new(&default_settings, extent, levels, &constants_inputs, false, 0)?;
+    let precision: Vec<(&str, ErrorMetrics)> = [("fp16", Precision::Half), ("fp32", Precision::Full)]
+        .into_iter()
+        .map(|(name, p)| {
+            let ao = mssao::reference::run_frame_at(p, &precision_fc, &g, levels, &[]).output;
+            (name, metrics::compare(&ao, &gt.ao, &surface, w as usize, h as usize))
+        })
+        .collect();
+    for (name, e) in &precision {
+        println!(
+            "CPU reference, default, {name} intermediates: RMSE {:.5}, bias {:+.5}, SSIM {:.4}",
+            e.rmse, e.bias, e.ssim
+        );
+    }
+
+    // Temporal quality over a camera path, at half the size (ground truth for every frame).
+    let temporal = if args.path_frames >= 2 {
+        let path_extent = vk::Extent2D { width: (w / 2).max(1), height: (h / 2).max(1) };
+        let frames = if args.quick { args.path_frames.min(3) } else { args.path_frames };
+        let rays = if args.quick { args.path_rays.min(16) } else { args.path_rays };
+        let report =
+            temporal::temporal_study(&harness, &view, radius, path_extent, frames, rays, &args.cache.join("path"))?;
+        println!(
+            "\ntemporal study: {} frames at {}x{}, ground truth {} rays (mean standard error {:.4}), {} static and {} newly visible texels",
+            report.frames, report.width, report.height, report.rays, report.ground_truth_std_error, report.static_texels, report.disoccluded_texels
+        );
+        let or_dash = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |x| format!("{x:.digits$}"));
+        println!(
+            "ground truth's own RMS change {} (before removing its noise: {:.5})",
+            or_dash(report.ground_truth_flicker, 5),
+            report.ground_truth_raw_flicker
+        );
+        println!(
+            "{:<26} {:>12} {:>12} {:>14} {:>16}",
+            "filter", "RMS change", "vs truth's", "static |err|", "uncovered |err|"
+        );
+        for r in &report.rows {
+            println!(
+                "{:<26} {:>12.5} {:>12} {:>14.4} {:>16.4}",
+                r.config,
+                r.flicker,
+                or_dash(r.flicker_ratio, 3),
+                r.static_error,
+                r.disocclusion_error
+            );
+        }
+        Some(report)
+    } else {
+        None
+    };
+
+    let plot_path = args.plot.clone().or_else(|| args.json.as_ref().map(|p| p.with_extension("png")));
+    if let Some(path) = &plot_path {
+        let points: Vec<plot::Point> =
+            entries.iter().map(|e| plot::Point { method: &e.method, ms: e.ms, rmse: e.error.rmse }).collect();
+        let title = format!("{}, {w}x{h}, {}", view.name, harness.device_name());
+        plot::pareto_plot(path, &title, &points)?;
+        let front: Vec<String> =
+            plot::pareto_front(&points).iter().map(|p| format!("{} {:.1} ms", p.method, p.ms)).collect();
+        println!("Pareto front: {}", front.join(", "));
+        println!("wrote {}", path.display());
+    }
+
     if let Some(path) = &args.json {
         let report = json!({
             "device": harness.device_name(),
@@ -288,6 +415,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "rmse": e.error.rmse, "bias": e.error.bias, "max_error": e.error.max_error, "ssim": e.error.ssim,
                 "bytes_per_pixel": e.bytes_per_pixel,
             })).collect::<Vec<_>>(),
+            "precision": precision.iter().map(|(name, e)| (name.to_string(), json!({
+                "rmse": e.rmse, "bias": e.bias, "max_error": e.max_error, "ssim": e.ssim,
+            }))).collect::<serde_json::Map<_, _>>(),
+            "temporal": temporal.as_ref().map(|t| json!({
+                "width": t.width, "height": t.height, "frames": t.frames, "rays": t.rays,
+                "ground_truth_flicker": t.ground_truth_flicker, "ground_truth_raw_flicker": t.ground_truth_raw_flicker,
+                "ground_truth_std_error": t.ground_truth_std_error,
+                "static_texels": t.static_texels, "disoccluded_texels": t.disoccluded_texels,
+                "rows": t.rows.iter().map(|r| json!({
+                    "config": r.config, "flicker": r.flicker, "flicker_ratio": r.flicker_ratio,
+                    "static_error": r.static_error, "disocclusion_error": r.disocclusion_error,
+                })).collect::<Vec<_>>(),
+            })),
         });
         std::fs::write(path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());

@@ -1,0 +1,92 @@
+//! The Pareto plot of the evaluation: GPU time against RMSE, a marker per configuration, one
+//! colour per method, the front drawn through the configurations nothing beats on both.
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::Path;
+
+/// One configuration on the plot.
+pub struct Point<'a> {
+    pub method: &'a str,
+    pub ms: f64,
+    pub rmse: f64,
+}
+
+/// The font the labels are drawn with: `MSSAO_FONT`, else Debian's DejaVu Sans
+/// (fonts-dejavu-core, which `scripts/setup.sh` installs).
+fn register_font() -> Result<(), String> {
+    static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            let path = std::env::var("MSSAO_FONT")
+                .unwrap_or_else(|_| "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf".to_string());
+            let bytes = std::fs::read(&path).map_err(|e| {
+                format!("the plot needs a TrueType font: {path}: {e} (install fonts-dejavu-core or set MSSAO_FONT)")
+            })?;
+            plotters::style::register_font("sans-serif", FontStyle::Normal, Box::leak(bytes.into_boxed_slice()))
+                .map_err(|_| format!("{path} is not a usable TrueType font"))
+        })
+        .clone()
+}
+
+/// The configurations on the Pareto front: sorted by time, each more accurate than every
+/// faster one.
+pub fn pareto_front<'a>(points: &'a [Point<'a>]) -> Vec<&'a Point<'a>> {
+    let mut sorted: Vec<&Point> = points.iter().collect();
+    sorted.sort_by(|a, b| a.ms.total_cmp(&b.ms));
+    let mut front = Vec::new();
+    for p in sorted {
+        if front.last().map_or(true, |best: &&Point| p.rmse < best.rmse) {
+            front.push(p);
+        }
+    }
+    front
+}
+
+/// Draws the plot to `path` (PNG).
+pub fn pareto_plot(path: &Path, title: &str, points: &[Point]) -> Result<(), Box<dyn std::error::Error>> {
+    register_font()?;
+    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (min_ms, max_ms) = points.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| (lo.min(p.ms), hi.max(p.ms)));
+    let max_rmse = points.iter().fold(0.0f64, |m, p| m.max(p.rmse));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d((min_ms * 0.8..max_ms * 1.25).log_scale(), 0.0..max_rmse * 1.1)?;
+    chart
+        .configure_mesh()
+        .x_desc("GPU time per frame, ms (log scale)")
+        .y_desc("RMSE against ray-traced ground truth")
+        .x_labels(6)
+        .label_style(("sans-serif", 16))
+        .draw()?;
+    let front: Vec<(f64, f64)> = pareto_front(points).iter().map(|p| (p.ms, p.rmse)).collect();
+    chart
+        .draw_series(LineSeries::new(front, BLACK.mix(0.4).stroke_width(2)))?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4).stroke_width(2)));
+    let mut methods: Vec<&str> = Vec::new();
+    for p in points {
+        if !methods.contains(&p.method) {
+            methods.push(p.method);
+        }
+    }
+    for (i, method) in methods.iter().enumerate() {
+        let colour = Palette99::pick(i).to_rgba();
+        let series =
+            points.iter().filter(|p| p.method == *method).map(|p| Circle::new((p.ms, p.rmse), 6, colour.filled()));
+        chart.draw_series(series)?.label(*method).legend(move |(x, y)| Circle::new((x + 10, y), 6, colour.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,228 @@
+//! Temporal quality over a camera path: flicker on static geometry and the error where the path
+//! uncovers surfaces, with and without the module's temporal filter.
+
+use ash::vk;
+use glam::{Mat4, Vec3, Vec4Swizzles};
+use mssao::frame::FrameConstants;
+use mssao::harness::raster::{GBufferPass, GpuMesh};
+use mssao::harness::views::View;
+use mssao::harness::Harness;
+use mssao::reference::GBuffer;
+use mssao::{Camera, Config, DeviceContext, ImageAccess, Mssao, OutputValue, Settings};
+
+/// What the path study measured for one setting of the filter.
+pub struct TemporalRow {
+    pub config: String,
+    /// RMS of AO_t(p) - AO_t-1(p reprojected) over texels visible in both frames.
+    pub flicker: f64,
+    /// `flicker` over the ground truth's own (noise-corrected) change on the same texels.
+    pub flicker_ratio: Option<f64>,
+    /// Mean |AO - ground truth| on texels newly visible in their frame.
+    pub disocclusion_error: f64,
+    /// Mean |AO - ground truth| on texels visible in both frames.
+    pub static_error: f64,
+}
+
+/// The study's set-up and results.
+pub struct TemporalReport {
+    pub width: u32,
+    pub height: u32,
+    pub frames: usize,
+    pub rays: u32,
+    /// The ground truth's own RMS change, its Monte Carlo noise removed: the geometry's true
+    /// change under the moving camera (resampling at the reprojected texel included).
+    /// `None` when its noise hides it.
+    pub ground_truth_flicker: Option<f64>,
+    /// The same before the noise is removed.
+    pub ground_truth_raw_flicker: f64,
+    pub ground_truth_std_error: f64,
+    /// Texels visible in consecutive frames, and newly visible ones, over the whole path.
+    pub static_texels: usize,
+    pub disoccluded_texels: usize,
+    pub rows: Vec<TemporalRow>,
+}
+
+/// The camera of frame `t`: the view's eye and target strafed sideways by 1% of their distance
+/// per frame, so that foreground edges uncover what lies behind them.
+fn camera_at(view: &View, t: usize, aspect: f32, radius: f32) -> (Camera, Vec3, Vec3) {
+    let forward = view.target - view.eye;
+    let side = forward.cross(Vec3::Y).normalize_or(Vec3::X) * (0.01 * forward.length() * t as f32);
+    let (eye, target) = (view.eye + side, view.target + side);
+    let projection =
+        mssao::harness::raster::vulkan_projection(60f32.to_radians(), aspect, 0.05 * radius.min(1.0), 1000.0, false);
+    (Camera { view: Mat4::look_at_rh(eye, target, Vec3::Y), projection }, eye, target)
+}
+
+/// One frame of the path: its G-buffer, constants, ground truth and each filter's output.
+struct PathFrame {
+    camera: Camera,
+    g: GBuffer,
+    fc: FrameConstants,
+    truth: Vec<f32>,
+    truth_std_error: Vec<f32>,
+    outputs: Vec<Vec<f32>>,
+}
+
+/// Where texel `p` of `frame` was in `previous`: `Some(q)` when it was visible there (on
+/// screen and within 1% of the depth found there), `None` when newly visible.
+fn reproject(frame: &PathFrame, previous: &PathFrame, p: [i32; 2], d: f32) -> Option<usize> {
+    let eye = frame.fc.eye_position(p, 1, d);
+    let world = frame.camera.view.inverse() * eye.extend(1.0);
+    let prev_eye = previous.camera.view * world;
+    let clip = previous.camera.projection * prev_eye;
+    if clip.w <= 0.0 {
+        return None;
+    }
+    let ndc = clip.xy() / clip.w;
+    let (w, h) = (previous.g.width as i32, previous.g.height as i32);
+    let q = [((ndc.x * 0.5 + 0.5) * w as f32).floor() as i32, ((ndc.y * 0.5 + 0.5) * h as f32).floor() as i32];
+    if q[0] < 0 || q[1] < 0 || q[0] >= w || q[1] >= h {
+        return None;
+    }
+    let found = previous.g.eye_depth(&previous.fc, q);
+    (found != 0.0 && (1.0 - found / -prev_eye.z).abs() < 0.01).then_some((q[1] * w + q[0]) as usize)
+}
+
+/// Runs the path: `frames` frames at `extent`, the module with its filter on (the default
+/// weight) and off, ground truth per frame with `rays` rays (cached under `cache`).
+pub fn temporal_study(
+    harness: &Harness,
+    view: &View,
+    radius: f32,
+    extent: vk::Extent2D,
+    frames: usize,
+    rays: u32,
+    cache: &std::path::Path,
+) -> Result<TemporalReport, Box<dyn std::error::Error>> {
+    let device = &harness.device;
+    let (w, h) = (extent.width, extent.height);
+    let filters = [("temporal on (weight 0.6)", Settings::default().temporal_weight), ("temporal off", None)];
+    let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
+    let mut modules = Vec::new();
+    for (_, weight) in filters {
+        let settings =
+            Settings { radius, temporal_weight: weight, output: OutputValue::Occlusion, ..Settings::default() };
+        let config = Config {
+            extent,
+            frames_in_flight: 1,
+            depth_format: mssao::harness::raster::DEPTH_FORMAT,
+            normal_format: Some(mssao::harness::raster::NORMAL_FORMAT),
+            output_access: ImageAccess::COMPUTE_SAMPLED,
+            settings,
+        };
+        modules.push(Mssao::new(&ctx, &config)?);
+    }
+    let gpu_mesh = GpuMesh::new(harness, &view.mesh)?;
+    let mut gbuffer = GBufferPass::new(harness, extent, false)?;
+    let mut path: Vec<PathFrame> = Vec::new();
+    let mut std_error = 0.0;
+    for t in 0..frames {
+        let (camera, eye, target) = camera_at(view, t, w as f32 / h as f32, radius);
+        let previous = path.last().map(|f| f.camera);
+        harness.one_shot(|cmd| gbuffer.record(device, cmd, &gpu_mesh, &camera))?;
+        let mut outputs = Vec::new();
+        for module in &mut modules {
+            let inputs = gbuffer.inputs(0, camera, previous);
+            harness.one_shot(|cmd| module.record(cmd, &inputs))??;
+            gbuffer.module_recorded();
+            let bytes =
+                harness.read_image(module.output_image().ok_or("no output")?, 2, ImageAccess::COMPUTE_SAMPLED)?;
+            outputs.push(
+                bytes.chunks_exact(2).map(|b| mssao::reference::f16_to_f32(u16::from_le_bytes([b[0], b[1]]))).collect(),
+            );
+        }
+        let g = gbuffer.read_back(harness)?;
+        let fc = FrameConstants::new(
+            &Settings { radius, ..Settings::default() },
+            extent,
+            1,
+            &gbuffer.inputs(0, camera, None),
+            false,
+            0,
+        )?;
+        let label = format!("path frame {t}");
+        let request = crate::TraceRequest {
+            view,
+            eye,
+            target,
+            label: &label,
+            g: &g,
+            fc: &fc,
+            camera: &camera,
+            radius,
+            rays,
+            seed: 1 + t as u64,
+        };
+        let (gt, _) = crate::ground_truth(cache, &request)?;
+        let surface: Vec<bool> =
+            (0..(w * h) as i32).map(|i| g.eye_depth(&fc, [i % w as i32, i / w as i32]) != 0.0).collect();
+        std_error += gt.mean_std_error(&surface) / frames as f64;
+        path.push(PathFrame { camera, g, fc, truth: gt.ao, truth_std_error: gt.std_error, outputs });
+    }
+    for module in modules {
+        module.destroy();
+    }
+    gbuffer.destroy(device);
+    gpu_mesh.destroy(device);
+
+    // Per filter: (squared change, static error, disocclusion error) summed. The ground truth's
+    // squared change holds its noise: E[(dT + e_t - e_t-1)^2] = dT^2 + s_t^2 + s_t-1^2.
+    let mut sums = vec![[0.0f64; 3]; filters.len()];
+    let (mut truth_change2, mut truth_noise2, mut statics, mut disoccluded) = (0.0f64, 0.0f64, 0usize, 0usize);
+    for pair in path.windows(2) {
+        let (previous, frame) = (&pair[0], &pair[1]);
+        for y in 0..h as i32 {
+            for x in 0..w as i32 {
+                let d = frame.g.eye_depth(&frame.fc, [x, y]);
+                if d == 0.0 {
+                    continue;
+                }
+                let i = (y * w as i32 + x) as usize;
+                match reproject(frame, previous, [x, y], d) {
+                    Some(q) => {
+                        statics += 1;
+                        truth_change2 += f64::from(frame.truth[i] - previous.truth[q]).powi(2);
+                        truth_noise2 += f64::from(frame.truth_std_error[i]).powi(2)
+                            + f64::from(previous.truth_std_error[q]).powi(2);
+                        for (s, (out, prev)) in sums.iter_mut().zip(frame.outputs.iter().zip(&previous.outputs)) {
+                            s[0] += f64::from(out[i] - prev[q]).powi(2);
+                            s[1] += f64::from((out[i] - frame.truth[i]).abs());
+                        }
+                    }
+                    None => {
+                        disoccluded += 1;
+                        for (s, out) in sums.iter_mut().zip(&frame.outputs) {
+                            s[2] += f64::from((out[i] - frame.truth[i]).abs());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let per = |sum: f64, n: usize| if n == 0 { 0.0 } else { sum / n as f64 };
+    let corrected = per(truth_change2 - truth_noise2, statics);
+    let truth_flicker = (corrected > 0.0).then(|| corrected.sqrt());
+    let rows = filters
+        .iter()
+        .zip(&sums)
+        .map(|((name, _), s)| TemporalRow {
+            config: name.to_string(),
+            flicker: per(s[0], statics).sqrt(),
+            flicker_ratio: truth_flicker.map(|t| per(s[0], statics).sqrt() / t),
+            disocclusion_error: per(s[2], disoccluded),
+            static_error: per(s[1], statics),
+        })
+        .collect();
+    Ok(TemporalReport {
+        width: w,
+        height: h,
+        frames,
+        rays,
+        ground_truth_flicker: truth_flicker,
+        ground_truth_raw_flicker: per(truth_change2, statics).sqrt(),
+        ground_truth_std_error: std_error,
+        static_texels: statics,
+        disoccluded_texels: disoccluded,
+        rows,
+    })
+}
