@@ -21,7 +21,7 @@ use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh};
 use mssao::harness::views::View;
 use mssao::harness::{output, views, Harness, HarnessOptions};
 use mssao::reference::{GBuffer, Precision};
-use mssao::{Camera, Config, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Settings};
+use mssao::{Camera, Config, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Preset, Settings};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -162,6 +162,20 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     out.push(("levels 5, no blur".into(), Settings { blur: false, ..base }));
     for finest_samples in [8, 32] {
         out.push((format!("levels 5, {finest_samples} finest samples"), Settings { finest_samples, ..base }));
+    }
+    // Candidates for the presets, and the presets themselves (Medium is the default above).
+    for (levels, finest_samples) in [(4, 8), (6, 8)] {
+        let settings = Settings { levels: Levels::Fixed(levels), finest_samples, ..base };
+        out.push((format!("levels {levels}, {finest_samples} finest samples"), settings));
+    }
+    for (name, preset) in [("Low", Preset::Low), ("High", Preset::High)] {
+        let settings = Settings {
+            temporal_weight: None,
+            output: OutputValue::Occlusion,
+            timestamps: true,
+            ..Settings::preset(preset, radius)
+        };
+        out.push((format!("preset {name}"), settings));
     }
     out
 }
