@@ -110,14 +110,22 @@ impl Default for Settings {
     }
 }
 
-/// Quality presets: each is [`Settings::default`] with fewer or more levels and samples.
+/// Quality presets: each is [`Settings::default`] with fewer or more levels and samples, chosen
+/// from the measured Pareto front of `examples/evaluate` (built-in atrium and Crytek Sponza at
+/// 1024x1024 on lavapipe; the README has the table). RMSE below is against ray-traced ground
+/// truth (atrium / Crytek), time relative to the defaults.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Preset {
-    /// 4 levels, `r_max` 3, 8 finest samples: the cheapest; loses some large-scale AO.
+    /// 4 levels, `r_max` 3, 8 finest samples: about 0.8x the defaults' time, RMSE 0.068 / 0.149
+    /// (the defaults: 0.063 / 0.140).
     Low,
-    /// The published parameters (5 levels, `r_max` 5).
+    /// 5 levels, `r_max` 5, 8 finest samples: the published parameters except half the finest
+    /// samples, which measured as accurate (within 0.0007 RMSE on both scenes) at 0.9-1.0x the
+    /// time.
     Medium,
-    /// 6 levels, `r_max` 6: more large-scale AO, about 1.3x Medium's cost.
+    /// 6 levels, `r_max` 5, 16 finest samples: the most accurate configuration measured (within
+    /// noise of 5 levels on the atrium, 0.0002 better on Crytek), about 1.05x the time. A larger
+    /// `r_max` measured no better and 1.2x slower.
     High,
 }
 
@@ -126,8 +134,8 @@ impl Settings {
     pub fn preset(preset: Preset, radius: f32) -> Self {
         let (levels, r_max, finest_samples) = match preset {
             Preset::Low => (4, 3.0, 8),
-            Preset::Medium => (5, 5.0, 16),
-            Preset::High => (6, 6.0, 16),
+            Preset::Medium => (5, 5.0, 8),
+            Preset::High => (6, 5.0, 16),
         };
         Self { levels: Levels::Fixed(levels), r_max, finest_samples, radius, ..Self::default() }
     }

@@ -163,12 +163,12 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     for finest_samples in [8, 32] {
         out.push((format!("levels 5, {finest_samples} finest samples"), Settings { finest_samples, ..base }));
     }
-    // Candidates for the presets, and the presets themselves (Medium is the default above).
+    // Candidates for the presets, and the presets themselves.
     for (levels, finest_samples) in [(4, 8), (6, 8)] {
         let settings = Settings { levels: Levels::Fixed(levels), finest_samples, ..base };
         out.push((format!("levels {levels}, {finest_samples} finest samples"), settings));
     }
-    for (name, preset) in [("Low", Preset::Low), ("High", Preset::High)] {
+    for (name, preset) in [("Low", Preset::Low), ("Medium", Preset::Medium), ("High", Preset::High)] {
         let settings = Settings {
             temporal_weight: None,
             output: OutputValue::Occlusion,
@@ -178,6 +178,23 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         out.push((format!("preset {name}"), settings));
     }
     out
+}
+
+/// Writes a configuration's accessibility and its |error| against the ground truth as PNGs.
+fn write_images(
+    dir: &std::path::Path,
+    label: &str,
+    (w, h): (u32, u32),
+    ao: &[f32],
+    truth: &[f32],
+) -> Result<(), Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(dir)?;
+    let stem = label.replace([' ', ',', '(', ')'], "_");
+    let accessibility: Vec<f32> = ao.iter().map(|v| 1.0 - v).collect();
+    let diff: Vec<f32> = ao.iter().zip(truth).map(|(a, b)| (a - b).abs()).collect();
+    output::write_png_gray(&dir.join(format!("{stem}.png")), w, h, &accessibility)?;
+    output::write_png_gray(&dir.join(format!("{stem}-error.png")), w, h, &diff)?;
+    Ok(())
 }
 
 /// Each peer at two or three sample budgets; the middle one is its default.
@@ -262,70 +279,86 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let floor = FloorPass::new(&harness, &gbuffer.depth, &gbuffer.normal)?;
     let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
-    let mut entries = Vec::new();
-    let mut floor_ms = Vec::new();
-    for (label, settings) in configurations(radius, args.quick) {
+    let configs = configurations(radius, args.quick);
+    let mut modules = Vec::new();
+    for (_, settings) in &configs {
         let config = Config {
             extent,
             frames_in_flight: 1,
             depth_format: mssao::harness::raster::DEPTH_FORMAT,
             normal_format: Some(mssao::harness::raster::NORMAL_FORMAT),
             output_access: ImageAccess::COMPUTE_SAMPLED,
-            settings,
+            settings: *settings,
         };
-        let mut module = Mssao::new(&ctx, &config)?;
-        let mut totals = Vec::new();
-        let mut passes: Vec<(String, Vec<f64>)> = Vec::new();
-        for frame in 0..args.frames + 2 {
+        modules.push(Mssao::new(&ctx, &config)?);
+    }
+    let peers = peer_sweep(args.quick);
+    let peer_passes = PeerSsao::new(&harness, &gbuffer.depth, &gbuffer.normal)?;
+    // Each round times every configuration, every peer and the floor once, so that the machine's
+    // drift (20-40% over minutes on this VM) falls on all of them alike. Two warm-up rounds.
+    let mut module_times: Vec<Vec<Vec<(String, f64)>>> = vec![Vec::new(); modules.len()];
+    let mut peer_times: Vec<Vec<f64>> = vec![Vec::new(); peers.len()];
+    let mut peer_ao: Vec<Vec<f32>> = vec![Vec::new(); peers.len()];
+    let mut floor_ms = Vec::new();
+    for round in 0..args.frames + 2 {
+        for (module, times) in modules.iter_mut().zip(&mut module_times) {
             let inputs = gbuffer.inputs(0, camera, None);
             harness.one_shot(|cmd| module.record(cmd, &inputs))??;
             gbuffer.module_recorded();
-            floor_ms.push(floor.run(&harness)?);
             let timings = module.timings(0)?.ok_or("no timestamps")?;
-            if frame >= 2 {
-                totals.push(timings.iter().map(|t| t.ms).sum());
-                for t in timings {
-                    match passes.iter_mut().find(|(n, _)| *n == t.name) {
-                        Some((_, v)) => v.push(t.ms),
-                        None => passes.push((t.name, vec![t.ms])),
-                    }
-                }
+            if round >= 2 {
+                times.push(timings.into_iter().map(|t| (t.name, t.ms)).collect());
             }
         }
+        // The peers read the G-buffer as the modules left it (compute-sampled).
+        for (i, peer) in peers.iter().enumerate() {
+            let ms = peer_passes.run(&harness, &fc, *peer)?;
+            if round >= 2 {
+                peer_times[i].push(ms);
+            }
+            if round == args.frames + 1 {
+                peer_ao[i] = peer_passes.read_output(&harness)?;
+            }
+        }
+        let ms = floor.run(&harness)?;
+        if round >= 2 {
+            floor_ms.push(ms);
+        }
+    }
+    let mut entries = Vec::new();
+    for (((label, _), module), times) in configs.iter().zip(modules).zip(module_times) {
         let out = harness.read_image(module.output_image().ok_or("no output")?, 2, ImageAccess::COMPUTE_SAMPLED)?;
         let ao: Vec<f32> =
             out.chunks_exact(2).map(|b| mssao::reference::f16_to_f32(u16::from_le_bytes([b[0], b[1]]))).collect();
-        let error = metrics::compare(&ao, &gt.ao, &surface, w as usize, h as usize);
         if let Some(dir) = &args.images {
-            std::fs::create_dir_all(dir)?;
-            let stem = label.replace([' ', ',', '(', ')'], "_");
-            let accessibility: Vec<f32> = ao.iter().map(|v| 1.0 - v).collect();
-            let diff: Vec<f32> = ao.iter().zip(&gt.ao).map(|(a, b)| (a - b).abs()).collect();
-            output::write_png_gray(&dir.join(format!("{stem}.png")), w, h, &accessibility)?;
-            output::write_png_gray(&dir.join(format!("{stem}-error.png")), w, h, &diff)?;
+            write_images(dir, &format!("MSSAO {label}"), (w, h), &ao, &gt.ao)?;
         }
+        let names: Vec<String> = times[0].iter().map(|(name, _)| name.clone()).collect();
+        let passes = names
+            .iter()
+            .enumerate()
+            .map(|(k, name)| (name.clone(), median(times.iter().map(|round| round[k].1).collect())))
+            .collect();
         entries.push(Entry {
             method: "MSSAO".into(),
             config: format!("{label}; {}", module.levels().reason),
-            ms: median(totals),
-            passes: passes.into_iter().map(|(n, v)| (n, median(v))).collect(),
-            error,
+            ms: median(times.iter().map(|round| round.iter().map(|(_, ms)| ms).sum()).collect()),
+            passes,
+            error: metrics::compare(&ao, &gt.ao, &surface, w as usize, h as usize),
             bytes_per_pixel: module.memory_bytes() as f64 / f64::from(w * h),
         });
         module.destroy();
     }
-    // The peers, on the same G-buffer (left in compute-sampled reads by the module above).
-    let peer_passes = PeerSsao::new(&harness, &gbuffer.depth, &gbuffer.normal)?;
-    for peer in peer_sweep(args.quick) {
-        let times: Vec<f64> =
-            (0..args.frames + 2).map(|_| peer_passes.run(&harness, &fc, peer)).collect::<Result<_, _>>()?;
-        let ao = peer_passes.read_output(&harness)?;
+    for ((peer, times), ao) in peers.iter().zip(peer_times).zip(&peer_ao) {
+        if let Some(dir) = &args.images {
+            write_images(dir, &format!("{} {}", peer.name(), peer.config()), (w, h), ao, &gt.ao)?;
+        }
         entries.push(Entry {
             method: peer.name().into(),
             config: format!("{}, 4x4 blur", peer.config()),
-            ms: median(times[2..].to_vec()),
+            ms: median(times),
             passes: Vec::new(),
-            error: metrics::compare(&ao, &gt.ao, &surface, w as usize, h as usize),
+            error: metrics::compare(ao, &gt.ao, &surface, w as usize, h as usize),
             bytes_per_pixel: peer_passes.bytes_per_pixel(),
         });
     }

@@ -48,19 +48,20 @@ pub fn pareto_plot(path: &Path, title: &str, points: &[Point]) -> Result<(), Box
     register_font()?;
     let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (min_ms, max_ms) = points.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| (lo.min(p.ms), hi.max(p.ms)));
-    let max_rmse = points.iter().fold(0.0f64, |m, p| m.max(p.rmse));
+    let max_ms = points.iter().fold(0.0f64, |m, p| m.max(p.ms));
+    let (min_rmse, max_rmse) =
+        points.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| (lo.min(p.rmse), hi.max(p.rmse)));
+    let margin = 0.08 * (max_rmse - min_rmse).max(1e-3);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 24))
         .margin(16)
         .x_label_area_size(48)
         .y_label_area_size(72)
-        .build_cartesian_2d((min_ms * 0.8..max_ms * 1.25).log_scale(), 0.0..max_rmse * 1.1)?;
+        .build_cartesian_2d(0.0..max_ms * 1.1, (min_rmse - margin).max(0.0)..max_rmse + margin)?;
     chart
         .configure_mesh()
-        .x_desc("GPU time per frame, ms (log scale)")
+        .x_desc("GPU time per frame, ms")
         .y_desc("RMSE against ray-traced ground truth")
-        .x_labels(6)
         .label_style(("sans-serif", 16))
         .draw()?;
     let front: Vec<(f64, f64)> = pareto_front(points).iter().map(|p| (p.ms, p.rmse)).collect();
