@@ -28,34 +28,34 @@ int tile_side;
 
 void main() {
     ivec2 l = ivec2(gl_LocalInvocationID.xy);
+    int local = int(gl_LocalInvocationIndex);
     ivec2 group_origin = ivec2(gl_WorkGroupID.xy) * GROUP_SIZE;
     ivec2 extent = ivec2(pc.dst_extent);
     int apron = int(frame.flags.y);
     tile_side = RING + 2 * apron;
     tile_origin = group_origin - 1 - apron;
     ivec2 ring_origin = group_origin - 1;
-    for (int ty = l.y; ty < tile_side; ty += GROUP_SIZE) {
-        for (int tx = l.x; tx < tile_side; tx += GROUP_SIZE) {
-            ivec2 q = clamp(tile_origin + ivec2(tx, ty), ivec2(0), extent - 1);
-            uvec2 g = imageLoad(chain, q).xy;
-            tile_depth[ty * tile_side + tx] = uintBitsToFloat(g.x);
-            ivec2 r = ivec2(tx, ty) - apron;
-            if (all(greaterThanEqual(r, ivec2(0))) && all(lessThan(r, ivec2(RING)))) {
-                ring_normal[r.y * RING + r.x] = decode_normal(g.y);
-            }
+    // Tile texels and ring texels are walked in linear order, not as 2D strides: a 2D stride
+    // leaves most SIMD lanes idle on its last row and column, and llvmpipe runs them anyway.
+    for (int k = local; k < tile_side * tile_side; k += GROUP_SIZE * GROUP_SIZE) {
+        int ty = int((float(k) + 0.5) / float(tile_side)); // exact for these small integers
+        int tx = k - ty * tile_side;
+        ivec2 q = clamp(tile_origin + ivec2(tx, ty), ivec2(0), extent - 1);
+        uvec2 g = imageLoad(chain, q).xy;
+        tile_depth[k] = uintBitsToFloat(g.x);
+        ivec2 r = ivec2(tx, ty) - apron;
+        if (all(greaterThanEqual(r, ivec2(0))) && all(lessThan(r, ivec2(RING)))) {
+            ring_normal[r.y * RING + r.x] = decode_normal(g.y);
         }
     }
     if (pc.coarser == 1u) load_coarser_tile(group_origin);
     barrier();
 
     // Raw AO of the tile and its one-texel ring (the blur's footprint).
-    for (int ry = l.y; ry < RING; ry += GROUP_SIZE) {
-        for (int rx = l.x; rx < RING; rx += GROUP_SIZE) {
-            ivec2 q = ring_origin + ivec2(rx, ry);
-            bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
-            ring_ao[ry * RING + rx] =
-                in_level ? ao_grid(q, extent, pc.scale, tile_depth_at(q), ring_normal[ry * RING + rx]) : vec2(0.0);
-        }
+    for (int k = local; k < RING * RING; k += GROUP_SIZE * GROUP_SIZE) {
+        ivec2 q = ring_origin + ivec2(k % RING, k / RING);
+        bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
+        ring_ao[k] = in_level ? ao_grid(q, extent, pc.scale, tile_depth_at(q), ring_normal[k]) : vec2(0.0);
     }
     barrier();
 

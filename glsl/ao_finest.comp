@@ -35,11 +35,11 @@ void main() {
     int apron = int(frame.flags.y);
     tile_side = GROUP_SIZE + 2 * apron;
     tile_origin = group_origin - apron;
-    for (int ty = l.y; ty < tile_side; ty += GROUP_SIZE) {
-        for (int tx = l.x; tx < tile_side; tx += GROUP_SIZE) {
-            ivec2 q = clamp(tile_origin + ivec2(tx, ty), ivec2(0), extent - 1);
-            tile_depth[ty * tile_side + tx] = eye_depth(texelFetch(engine_depth, q, 0).r);
-        }
+    // Linear order, not 2D strides: see ao_coarse.comp.
+    for (int k = int(gl_LocalInvocationIndex); k < tile_side * tile_side; k += GROUP_SIZE * GROUP_SIZE) {
+        int ty = int((float(k) + 0.5) / float(tile_side)); // exact for these small integers
+        ivec2 q = clamp(tile_origin + ivec2(k - ty * tile_side, ty), ivec2(0), extent - 1);
+        tile_depth[k] = eye_depth(texelFetch(engine_depth, q, 0).r);
     }
     if (pc.coarser == 1u) load_coarser_tile(group_origin);
     barrier();

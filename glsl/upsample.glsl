@@ -12,12 +12,12 @@ shared vec3 coarse_value[COARSE_SIDE * COARSE_SIDE];    // max, sum (= average *
 void load_coarser_tile(ivec2 tile_origin) {
     ivec2 base = tile_origin / 2 - 1;
     ivec2 last = ivec2(pc.src_extent) - 1;
-    ivec2 l = ivec2(gl_LocalInvocationID.xy);
-    if (l.x < COARSE_SIDE && l.y < COARSE_SIDE) {
-        ivec2 c = clamp(base + l, ivec2(0), last);
+    // Linear order, so that the active invocations fill whole SIMD rows (see ao_coarse.comp).
+    int i = int(gl_LocalInvocationIndex);
+    if (i < COARSE_SIDE * COARSE_SIDE) {
+        ivec2 c = clamp(base + ivec2(i % COARSE_SIDE, i / COARSE_SIDE), ivec2(0), last);
         uvec2 g = imageLoad(coarser_chain, c).xy;
         vec4 v = imageLoad(coarser_ao, c);
-        int i = l.y * COARSE_SIDE + l.x;
         coarse_geometry[i] = vec4(decode_normal(g.y), uintBitsToFloat(g.x));
         coarse_value[i] = vec3(v.x, v.y * v.z, v.z);
     }
