@@ -441,7 +441,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(path) = &plot_path {
         let points: Vec<plot::Point> =
             entries.iter().map(|e| plot::Point { method: &e.method, ms: e.ms, rmse: e.error.rmse }).collect();
-        let title = format!("{}, {w}x{h}, {}", view.name, harness.device_name());
+        let scene =
+            std::path::Path::new(&view.name).file_name().map_or(view.name.clone(), |f| f.to_string_lossy().into());
+        let title = format!("{scene}, {w}x{h}, {}", harness.device_name());
         plot::pareto_plot(path, &title, &points)?;
         let front: Vec<String> =
             plot::pareto_front(&points).iter().map(|p| format!("{} {:.1} ms", p.method, p.ms)).collect();
