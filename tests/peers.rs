@@ -116,3 +116,65 @@ fn peer_budgets_out_of_range_are_refused() {
     peers.destroy(&engine.h.device);
     common::assert_no_messages(engine.finish());
 }
+
+/// The inside of a sphere of radius R is concave everywhere and its AO has a closed form: a ray
+/// at angle theta from the normal meets the sphere after 2 R cos(theta), so with
+/// rho(t) = 1 - t^2/d_max^2 the cosine-weighted integral is 3 d_max^2 / (16 R^2) for 2R > d_max.
+/// MSSAO's estimator (the mean of rho cos over screen-space neighbours) counts every
+/// neighbour of a gently curved surface at its full cosine, however little of the hemisphere
+/// it hides; the horizon methods integrate the solid angle it hides. This measures both on the
+/// CPU references against the closed form (the explanation of MSSAO's excess occlusion on
+/// Crytek Sponza's vaults and columns, see the README). Measured: MSSAO (5 levels) gives 2x
+/// to 9x the closed form, HBAO nothing (its 10-degree angle bias hides a gentle rise), GTAO a
+/// tenth (its falloff fades the distant samples that see the curvature). The test holds the
+/// README to that: the closed form lies between the horizon methods and MSSAO.
+#[test]
+fn on_a_concave_sphere_interior_mssao_over_and_the_horizon_methods_under_occlude() {
+    let (w, h) = (96, 96);
+    for radius_over_dmax in [1.5f32, 3.0, 6.0] {
+        let camera = scene::camera(Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.0, 0.01, 100.0);
+        let g = scene::raycast(&[Prim::Sphere { center: Vec3::ZERO, radius: radius_over_dmax }], &camera, w, h, 1.0);
+        let settings = mssao::Settings {
+            radius: 1.0,
+            output: mssao::OutputValue::Occlusion,
+            temporal_weight: None,
+            ..mssao::Settings::default()
+        };
+        let inputs = mssao::FrameInputs {
+            frame_index: 0,
+            depth: mssao::InputImage {
+                image: ash::vk::Image::null(),
+                view: ash::vk::ImageView::null(),
+                format: ash::vk::Format::D32_SFLOAT,
+                last_access: mssao::ImageAccess::UNDEFINED,
+            },
+            normal: None,
+            camera,
+            previous_camera: None,
+        };
+        let extent = ash::vk::Extent2D { width: w, height: h };
+        let closed_form = 3.0 / (16.0 * radius_over_dmax * radius_over_dmax);
+        // The centre of the image, away from where the border cuts the samples short.
+        let centre_mean = |ao: &[f32]| {
+            let texels: Vec<f32> =
+                (24..72).flat_map(|y| (24..72).map(move |x| (y, x))).map(|(y, x)| ao[y * w as usize + x]).collect();
+            mean(&texels)
+        };
+        let mut measured = Vec::new();
+        for levels in [1, 5] {
+            let fc = FrameConstants::new(&settings, extent, levels, &inputs, false, 0).unwrap();
+            let ao = mssao::reference::run_frame(&fc, &g, levels, &[]).output;
+            measured.push((format!("MSSAO {levels} level(s)"), centre_mean(&ao)));
+        }
+        let fc = FrameConstants::new(&settings, extent, 1, &inputs, false, 0).unwrap();
+        for peer in [Peer::Hbao { directions: 8, steps: 6 }, Peer::Gtao { slices: 3, steps: 3 }] {
+            measured.push((peer.name().to_string(), centre_mean(&peer_reference(&fc, &g, peer).unwrap())));
+        }
+        eprintln!("R = {radius_over_dmax} d_max: closed form {closed_form:.4}, {measured:?}");
+        let value = |name: &str| measured.iter().find(|(n, _)| n == name).unwrap().1;
+        assert!(value("MSSAO 5 level(s)") > 1.5 * closed_form, "R = {radius_over_dmax}: {measured:?}");
+        for peer in ["HBAO", "GTAO"] {
+            assert!(value(peer) < closed_form, "R = {radius_over_dmax}: {measured:?}");
+        }
+    }
+}

@@ -51,8 +51,13 @@ fn hit(prim: &Prim, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
             if disc < 0.0 {
                 return None;
             }
-            let t = (-b - disc.sqrt()) / a;
-            (t > 0.0).then(|| (t, (o + d * t - center) / radius))
+            // From outside the near root; from inside the far one, its normal facing inwards.
+            let (near, far) = ((-b - disc.sqrt()) / a, (-b + disc.sqrt()) / a);
+            if near > 0.0 {
+                Some((near, (o + d * near - center) / radius))
+            } else {
+                (far > 0.0).then(|| (far, (center - (o + d * far)) / radius))
+            }
         }
         Prim::Cuboid { min, max } => {
             let inv = d.recip();
