@@ -125,8 +125,8 @@ fn peer_budgets_out_of_range_are_refused() {
 /// it hides; the horizon methods integrate the solid angle it hides. This measures both on the
 /// CPU references against the closed form (the explanation of MSSAO's excess occlusion on
 /// Crytek Sponza's vaults and columns, see the README). Measured: MSSAO (5 levels) gives 2x
-/// to 9x the closed form, HBAO nothing (its 10-degree angle bias hides a gentle rise), GTAO a
-/// tenth (its falloff fades the distant samples that see the curvature). The test holds the
+/// to 9x the closed form, HBAO nothing (its 10-degree angle bias hides a gentle rise), GTAO 3%
+/// to 20% of it (its falloff fades the distant samples that see the curvature). The test holds the
 /// README to that: the closed form lies between the horizon methods and MSSAO.
 #[test]
 fn on_a_concave_sphere_interior_mssao_over_and_the_horizon_methods_under_occlude() {
