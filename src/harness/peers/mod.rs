@@ -1,7 +1,7 @@
 //! Peer methods for the evaluation, fed the same G-buffer as the module and writing occlusion
 //! in the same convention (R16F, 0 = open). Each is a raw pass (`glsl/peer_<name>.comp`, CPU
 //! twin in `peers/<name>.rs`) followed by the shared 4x4 depth-aware blur
-//! (`glsl/peer_blur.comp`, [`tile_blur`]) that removes the 4x4 noise tile every peer uses.
+//! (`glsl/peer_blur.comp`, twin `tile_blur`) that removes the 4x4 noise tile every peer uses.
 //!
 //! - [`Peer::Blizzard`]: Filion & McNaughton 2008 (StarCraft II).
 //! - [`Peer::Hbao`]: Bavoil, Sainz & Dimitrov 2008.
