@@ -16,7 +16,7 @@ use mssao::frame::FrameConstants;
 use mssao::harness::floor::FloorPass;
 use mssao::harness::ground_truth::{self, GroundTruth, TraceSettings, Tracer};
 use mssao::harness::metrics::{self, ErrorMetrics};
-use mssao::harness::peers::{Peer, PeerSsao};
+use mssao::harness::peers::{Peer, PeerSsao, PeerTimes};
 use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh};
 use mssao::harness::views::View;
 use mssao::harness::{output, views, Harness, HarnessOptions};
@@ -297,7 +297,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Each round times every configuration, every peer and the floor once, so that the machine's
     // drift (20-40% over minutes on this VM) falls on all of them alike. Two warm-up rounds.
     let mut module_times: Vec<Vec<Vec<(String, f64)>>> = vec![Vec::new(); modules.len()];
-    let mut peer_times: Vec<Vec<f64>> = vec![Vec::new(); peers.len()];
+    let mut peer_times: Vec<Vec<PeerTimes>> = vec![Vec::new(); peers.len()];
     let mut peer_ao: Vec<Vec<f32>> = vec![Vec::new(); peers.len()];
     let mut floor_ms = Vec::new();
     for round in 0..args.frames + 2 {
@@ -312,9 +312,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         // The peers read the G-buffer as the modules left it (compute-sampled).
         for (i, peer) in peers.iter().enumerate() {
-            let ms = peer_passes.run(&harness, &fc, *peer)?;
+            let times = peer_passes.run(&harness, &fc, *peer)?;
             if round >= 2 {
-                peer_times[i].push(ms);
+                peer_times[i].push(times);
             }
             if round == args.frames + 1 {
                 peer_ao[i] = peer_passes.read_output(&harness)?;
@@ -356,8 +356,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         entries.push(Entry {
             method: peer.name().into(),
             config: format!("{}, 4x4 blur", peer.config()),
-            ms: median(times),
-            passes: Vec::new(),
+            ms: median(times.iter().map(|t| t.raw + t.blur).collect()),
+            passes: vec![
+                (peer.name().to_lowercase(), median(times.iter().map(|t| t.raw).collect())),
+                ("blur".to_string(), median(times.iter().map(|t| t.blur).collect())),
+            ],
             error: metrics::compare(ao, &gt.ao, &surface, w as usize, h as usize),
             bytes_per_pixel: peer_passes.bytes_per_pixel(),
         });

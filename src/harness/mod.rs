@@ -381,11 +381,18 @@ impl Harness {
     /// Milliseconds between timestamps 0 and 1 of `queries`, waiting for them (the caller has
     /// submitted and waited for the work anyway).
     pub fn elapsed_ms(&self, queries: vk::QueryPool) -> Result<f64, crate::Error> {
-        let mut stamps = [0u64; 2];
+        Ok(self.intervals_ms(queries, 2)?[0])
+    }
+
+    /// Milliseconds between consecutive timestamps among the first `count` of `queries`,
+    /// waiting for them.
+    pub fn intervals_ms(&self, queries: vk::QueryPool, count: usize) -> Result<Vec<f64>, crate::Error> {
+        let mut stamps = vec![0u64; count];
         let flags = vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT;
         unsafe { self.device.get_query_pool_results(queries, 0, &mut stamps, flags) }
             .map_err(|result| crate::Error::Vulkan { call: "vkGetQueryPoolResults", result })?;
-        Ok(stamps[1].wrapping_sub(stamps[0]) as f64 * f64::from(self.properties.limits.timestamp_period) * 1e-6)
+        let period = f64::from(self.properties.limits.timestamp_period) * 1e-6;
+        Ok(stamps.windows(2).map(|w| w[1].wrapping_sub(w[0]) as f64 * period).collect())
     }
 
     /// Destroys the device while the messenger still listens, then returns every message

@@ -191,6 +191,15 @@ fn tile_blur(depths: &EyeDepths, raw: &[f32]) -> Vec<f32> {
     out
 }
 
+/// GPU times of one run of a peer, ms.
+#[derive(Clone, Copy, Debug)]
+pub struct PeerTimes {
+    /// The method's own pass.
+    pub raw: f64,
+    /// The shared 4x4 blur.
+    pub blur: f64,
+}
+
 #[repr(C)]
 #[derive(Clone, Copy)]
 struct PeerPush {
@@ -273,16 +282,16 @@ impl PeerSsao {
                 ],
             );
         }
-        let query_info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2);
+        let query_info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(3);
         let queries = unsafe { device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
         let [a, b, c, blur_set] = sets;
         Ok(Self { raw_passes, blur_pass, sampler, pool, raw_sets: [a, b, c], blur_set, uniforms, raw, output, queries })
     }
 
-    /// Runs `peer`'s raw pass and the blur once; returns their GPU time in ms. The inputs must
+    /// Runs `peer`'s raw pass and the blur once; returns their GPU times in ms. The inputs must
     /// be in SHADER_READ_ONLY_OPTIMAL after their last writes were made visible (as the module
     /// leaves them).
-    pub fn run(&self, h: &Harness, fc: &FrameConstants, peer: Peer) -> Result<f64> {
+    pub fn run(&self, h: &Harness, fc: &FrameConstants, peer: Peer) -> Result<PeerTimes> {
         let [count, steps] = peer.counts()?;
         let method = match peer {
             Peer::Blizzard { .. } => 0,
@@ -295,7 +304,7 @@ impl PeerSsao {
         let push = PeerPush { extent: [extent.width, extent.height], count, steps };
         let previous = ImageAccess { stage: vk::PipelineStageFlags2::ALL_COMMANDS, ..ImageAccess::UNDEFINED };
         h.one_shot(|cmd| unsafe {
-            device.cmd_reset_query_pool(cmd, self.queries, 0, 2);
+            device.cmd_reset_query_pool(cmd, self.queries, 0, 3);
             let color = vk::ImageAspectFlags::COLOR;
             gpu::cmd_barriers(
                 device,
@@ -308,11 +317,13 @@ impl PeerSsao {
             device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 0);
             let raw_pass = &self.raw_passes[method];
             raw_pass.dispatch(device, cmd, self.raw_sets[method], gpu::as_bytes(&push), extent, 8);
+            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 1);
             gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);
             self.blur_pass.dispatch(device, cmd, self.blur_set, gpu::as_bytes(&push), extent, 8);
-            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 1);
+            device.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::COMPUTE_SHADER, self.queries, 2);
         })?;
-        h.elapsed_ms(self.queries)
+        let ms = h.intervals_ms(self.queries, 3)?;
+        Ok(PeerTimes { raw: ms[0], blur: ms[1] })
     }
 
     /// The last result's values.
