@@ -9,22 +9,19 @@ use clap::Parser;
 use glam::Vec3;
 use mssao::harness::output;
 use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh, Light, LitPass};
-use mssao::harness::{views, Harness, HarnessOptions};
+use mssao::harness::{Harness, HarnessOptions};
 use mssao::{Camera, Config, DeviceContext, ImageAccess, Mssao, Preset, Settings};
 use std::path::PathBuf;
+
+#[path = "common/scene_args.rs"]
+mod scene_args;
+use scene_args::SceneArgs;
 
 #[derive(Parser)]
 #[command(about = "Render a scene's G-buffer and its MSSAO")]
 struct Args {
-    /// glTF (.gltf or .glb) file; the built-in atrium when absent.
-    #[arg(long)]
-    scene: Option<PathBuf>,
-    /// Camera as eye,target: `ex,ey,ez,tx,ty,tz`.
-    #[arg(long, allow_hyphen_values = true)]
-    camera: Option<String>,
-    /// A named view: atrium, crytek, dabrovic (or the glTF file's first camera: gltf).
-    #[arg(long)]
-    view: Option<String>,
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Image size WxH.
     #[arg(long, default_value = "1024x1024")]
     size: String,
@@ -62,7 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         other => return Err(format!("unknown preset {other}").into()),
     };
 
-    let view = views::resolve(args.scene.as_deref(), args.camera.as_deref(), args.view.as_deref())?;
+    let view = args.scene.resolve()?;
     let (mesh, eye, target) = (&view.mesh, view.eye, view.target);
     let (lo, hi) = mesh.bounds();
     let scene_name = view.name.clone();

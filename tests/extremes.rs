@@ -6,7 +6,6 @@ mod common;
 
 use ash::vk;
 use glam::{Mat4, Vec3};
-use mssao::frame::FrameConstants;
 use mssao::harness::synthetic::{self as scene, Prim, Rng};
 use mssao::harness::TestEngine;
 use mssao::reference::{self, GBuffer, Precision};
@@ -343,14 +342,7 @@ fn f16_storage_error_against_f32_by_eye_depth() {
     for scale in [1e-2f32, 1.0, 1e2, 1e4] {
         let (prims, cam, settings) = scaled_case(scale, aspect);
         let g = scene::raycast(&prims, &cam, w, h, 1.0);
-        let inputs = mssao::FrameInputs {
-            frame_index: 0,
-            depth: dummy_input(vk::Format::D32_SFLOAT),
-            normal: Some(dummy_input(vk::Format::R16G16B16A16_SFLOAT)),
-            camera: cam,
-            previous_camera: None,
-        };
-        let fc = FrameConstants::new(&settings, vk::Extent2D { width: w, height: h }, 5, &inputs, false, 0).unwrap();
+        let fc = scene::cpu_constants(&settings, cam, w, h, 5, true).unwrap();
         let half = reference::run_frame_at(Precision::Half, &fc, &g, 5, &[]).output;
         let full = reference::run_frame_at(Precision::Full, &fc, &g, 5, &[]).output;
         let max = half.iter().zip(&full).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
@@ -360,15 +352,6 @@ fn f16_storage_error_against_f32_by_eye_depth() {
         assert!(max < 2e-3, "f16 storage error {max} at scale {scale}");
     }
     eprintln!("f16 vs f32 storage (output):\n  {}", lines.join("\n  "));
-}
-
-fn dummy_input(format: vk::Format) -> mssao::InputImage {
-    mssao::InputImage {
-        image: vk::Image::null(),
-        view: vk::ImageView::null(),
-        format,
-        last_access: mssao::ImageAccess::UNDEFINED,
-    }
 }
 
 mod properties {
@@ -405,9 +388,8 @@ mod properties {
         ) {
             let (g, cam) = random_gbuffer(seed, w, h, eye_height);
             let settings = settings_from(levels, radius, r_max, blur);
-            let inputs = mssao::FrameInputs { frame_index: 0, depth: dummy_input(vk::Format::D32_SFLOAT), normal: Some(dummy_input(vk::Format::R16G16B16A16_SFLOAT)), camera: cam, previous_camera: None };
             let levels = settings.choose_levels(w, h).count;
-            let fc = FrameConstants::new(&settings, vk::Extent2D { width: w, height: h }, levels, &inputs, false, 0).unwrap();
+            let fc = scene::cpu_constants(&settings, cam, w, h, levels, true).unwrap();
             let out = reference::run_frame(&fc, &g, levels, &[]);
             for v in &out.output {
                 prop_assert!(v.is_finite() && (0.0..=1.0).contains(v), "output {}", v);

@@ -38,31 +38,7 @@ fn two_parallel_planes_match_the_closed_form_within_the_standard_error() {
     let (w, h) = (24, 24);
     let g = scene::raycast(&prims, &camera, w, h, 1.0);
     let settings = mssao::Settings { radius: dmax, ..mssao::Settings::default() };
-    let engine_less = mssao::frame::FrameConstants::new(
-        &settings,
-        ash::vk::Extent2D { width: w, height: h },
-        1,
-        &mssao::FrameInputs {
-            frame_index: 0,
-            depth: mssao::InputImage {
-                image: ash::vk::Image::null(),
-                view: ash::vk::ImageView::null(),
-                format: ash::vk::Format::D32_SFLOAT,
-                last_access: mssao::ImageAccess::UNDEFINED,
-            },
-            normal: Some(mssao::InputImage {
-                image: ash::vk::Image::null(),
-                view: ash::vk::ImageView::null(),
-                format: ash::vk::Format::R16G16B16A16_SFLOAT,
-                last_access: mssao::ImageAccess::UNDEFINED,
-            }),
-            camera,
-            previous_camera: None,
-        },
-        false,
-        0,
-    )
-    .unwrap();
+    let engine_less = scene::cpu_constants(&settings, camera, w, h, 1, true).unwrap();
     let gt = tracer.trace(&engine_less, &g, &camera, TraceSettings { radius: dmax, rays: 1024, seed: 1 }, &|_| {});
     let surface: Vec<bool> =
         (0..(w * h) as i32).map(|i| g.texel(&engine_less, [i % w as i32, i / w as i32]).0 != 0.0).collect();

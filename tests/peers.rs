@@ -140,19 +140,6 @@ fn on_a_concave_sphere_interior_mssao_over_and_the_horizon_methods_under_occlude
             temporal_weight: None,
             ..mssao::Settings::default()
         };
-        let inputs = mssao::FrameInputs {
-            frame_index: 0,
-            depth: mssao::InputImage {
-                image: ash::vk::Image::null(),
-                view: ash::vk::ImageView::null(),
-                format: ash::vk::Format::D32_SFLOAT,
-                last_access: mssao::ImageAccess::UNDEFINED,
-            },
-            normal: None,
-            camera,
-            previous_camera: None,
-        };
-        let extent = ash::vk::Extent2D { width: w, height: h };
         let closed_form = 3.0 / (16.0 * radius_over_dmax * radius_over_dmax);
         // The centre of the image, away from where the border cuts the samples short.
         let centre_mean = |ao: &[f32]| {
@@ -162,11 +149,11 @@ fn on_a_concave_sphere_interior_mssao_over_and_the_horizon_methods_under_occlude
         };
         let mut measured = Vec::new();
         for levels in [1, 5] {
-            let fc = FrameConstants::new(&settings, extent, levels, &inputs, false, 0).unwrap();
+            let fc = scene::cpu_constants(&settings, camera, w, h, levels, false).unwrap();
             let ao = mssao::reference::run_frame(&fc, &g, levels, &[]).output;
             measured.push((format!("MSSAO {levels} level(s)"), centre_mean(&ao)));
         }
-        let fc = FrameConstants::new(&settings, extent, 1, &inputs, false, 0).unwrap();
+        let fc = scene::cpu_constants(&settings, camera, w, h, 1, false).unwrap();
         for peer in [Peer::Hbao { directions: 8, steps: 6 }, Peer::Gtao { slices: 3, steps: 3 }] {
             measured.push((peer.name().to_string(), centre_mean(&peer_reference(&fc, &g, peer).unwrap())));
         }

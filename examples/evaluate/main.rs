@@ -7,7 +7,11 @@
 //! over a camera path (`temporal.rs`).
 
 mod plot;
+#[path = "../common/scene_args.rs"]
+mod scene_args;
 mod temporal;
+
+use scene_args::SceneArgs;
 
 use ash::vk;
 use clap::Parser;
@@ -19,23 +23,16 @@ use mssao::harness::metrics::{self, ErrorMetrics};
 use mssao::harness::peers::{Peer, PeerSsao, PeerTimes};
 use mssao::harness::raster::{vulkan_projection, GBufferPass, GpuMesh};
 use mssao::harness::views::View;
-use mssao::harness::{output, views, Harness, HarnessOptions};
+use mssao::harness::{output, Harness, HarnessOptions};
 use mssao::reference::{GBuffer, Precision};
-use mssao::{Camera, Config, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Preset, Settings};
+use mssao::{Camera, DeviceContext, ImageAccess, Levels, Mssao, OutputValue, Preset, Settings};
 use serde_json::json;
 use std::path::PathBuf;
 
 #[derive(Parser)]
 struct Args {
-    /// glTF file; the built-in atrium when absent.
-    #[arg(long)]
-    scene: Option<PathBuf>,
-    /// Camera as `ex,ey,ez,tx,ty,tz`.
-    #[arg(long, allow_hyphen_values = true)]
-    camera: Option<String>,
-    /// Named view: atrium, crytek, dabrovic.
-    #[arg(long)]
-    view: Option<String>,
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Image size: N (square) or WxH.
     #[arg(long, default_value = "1024")]
     size: String,
@@ -230,7 +227,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => (args.size.parse()?, args.size.parse()?),
     };
     let extent = vk::Extent2D { width: w, height: h };
-    let view = views::resolve(args.scene.as_deref(), args.camera.as_deref(), args.view.as_deref())?;
+    let view = args.scene.resolve()?;
     let radius = args.radius.unwrap_or(view.radius);
     println!("scene: {} ({} triangles), {w}x{h}, radius {radius}", view.name, view.mesh.triangle_count());
 
@@ -282,15 +279,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let configs = configurations(radius, args.quick);
     let mut modules = Vec::new();
     for (_, settings) in &configs {
-        let config = Config {
-            extent,
-            frames_in_flight: 1,
-            depth_format: mssao::harness::raster::DEPTH_FORMAT,
-            normal_format: Some(mssao::harness::raster::NORMAL_FORMAT),
-            output_access: ImageAccess::COMPUTE_SAMPLED,
-            settings: *settings,
-        };
-        modules.push(Mssao::new(&ctx, &config)?);
+        modules.push(Mssao::new(&ctx, &mssao::harness::raster::module_config(extent, *settings))?);
     }
     let peers = peer_sweep(args.quick);
     let peer_passes = PeerSsao::new(&harness, &gbuffer.depth, &gbuffer.normal)?;

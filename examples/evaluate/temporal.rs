@@ -8,7 +8,7 @@ use mssao::harness::raster::{GBufferPass, GpuMesh};
 use mssao::harness::views::View;
 use mssao::harness::Harness;
 use mssao::reference::GBuffer;
-use mssao::{Camera, Config, DeviceContext, ImageAccess, Mssao, OutputValue, Settings};
+use mssao::{Camera, DeviceContext, ImageAccess, Mssao, OutputValue, Settings};
 
 /// What the path study measured for one setting of the filter.
 pub struct TemporalRow {
@@ -102,15 +102,7 @@ pub fn temporal_study(
     for (_, weight) in filters {
         let settings =
             Settings { radius, temporal_weight: weight, output: OutputValue::Occlusion, ..Settings::default() };
-        let config = Config {
-            extent,
-            frames_in_flight: 1,
-            depth_format: mssao::harness::raster::DEPTH_FORMAT,
-            normal_format: Some(mssao::harness::raster::NORMAL_FORMAT),
-            output_access: ImageAccess::COMPUTE_SAMPLED,
-            settings,
-        };
-        modules.push(Mssao::new(&ctx, &config)?);
+        modules.push(Mssao::new(&ctx, &mssao::harness::raster::module_config(extent, settings))?);
     }
     let gpu_mesh = GpuMesh::new(harness, &view.mesh)?;
     let mut gbuffer = GBufferPass::new(harness, extent, false)?;

@@ -99,6 +99,19 @@ pub fn vulkan_projection(fov_y: f32, aspect: f32, near: f32, far: f32, reverse_z
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// Normal format of the G-buffer pass.
 pub const NORMAL_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+/// The module's configuration for this G-buffer pass's images: one frame in flight, the
+/// output left for compute-shader reads.
+pub fn module_config(extent: vk::Extent2D, settings: crate::Settings) -> crate::Config {
+    crate::Config {
+        extent,
+        frames_in_flight: 1,
+        depth_format: DEPTH_FORMAT,
+        normal_format: Some(NORMAL_FORMAT),
+        output_access: crate::ImageAccess::COMPUTE_SAMPLED,
+        settings,
+    }
+}
+
 /// Format of the lit image.
 pub const LIT_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 

@@ -90,6 +90,32 @@ pub fn camera(eye: Vec3, target: Vec3, aspect: f32, near: f32, far: f32) -> Came
     }
 }
 
+/// The frame constants of a synthetic G-buffer for the CPU references alone (no images
+/// behind the inputs): depth D32, normals RGBA16F or, with `normals` false, from depth.
+pub fn cpu_constants(
+    settings: &crate::Settings,
+    camera: Camera,
+    w: u32,
+    h: u32,
+    levels: u32,
+    normals: bool,
+) -> crate::Result<FrameConstants> {
+    let image = |format| crate::InputImage {
+        image: ash::vk::Image::null(),
+        view: ash::vk::ImageView::null(),
+        format,
+        last_access: crate::ImageAccess::UNDEFINED,
+    };
+    let inputs = crate::FrameInputs {
+        frame_index: 0,
+        depth: image(ash::vk::Format::D32_SFLOAT),
+        normal: normals.then(|| image(ash::vk::Format::R16G16B16A16_SFLOAT)),
+        camera,
+        previous_camera: None,
+    };
+    FrameConstants::new(settings, ash::vk::Extent2D { width: w, height: h }, levels, &inputs, false, 0)
+}
+
 /// Frame constants for ray generation only (the eye_position mapping depends on the
 /// projection and the extent alone).
 fn ray_constants(camera: &Camera, w: u32, h: u32) -> FrameConstants {

@@ -1,6 +1,6 @@
 //! CPU twin of `glsl/peer_blizzard.comp` (Filion & McNaughton 2008).
 
-use super::EyeDepths;
+use super::{EyeDepths, Texel};
 use crate::frame::FrameConstants;
 use glam::Vec3;
 
@@ -34,18 +34,12 @@ fn rotation_vector(p: [i32; 2]) -> Vec3 {
     Vec3::new(r * a.cos(), r * a.sin(), z)
 }
 
-/// Raw occlusion of the texel `p` (eye position `pos`, normal `n`) from `samples` kernel points.
-pub(super) fn raw_occlusion(
-    fc: &FrameConstants,
-    depths: &EyeDepths,
-    p: [i32; 2],
-    pos: Vec3,
-    n: Vec3,
-    samples: u32,
-) -> f32 {
+/// Raw occlusion of a texel from `samples` kernel points.
+pub(super) fn raw_occlusion(fc: &FrameConstants, depths: &EyeDepths, t: &Texel, samples: u32) -> f32 {
     let (w, h) = (depths.width, depths.height);
+    let (pos, n) = (t.pos, t.n);
     let dmax = fc.ao_params[0];
-    let r = rotation_vector(p);
+    let r = rotation_vector(t.p);
     let mut occluded = 0.0;
     for &k in &sphere_kernel()[..samples as usize] {
         let mut v = k - 2.0 * k.dot(r) * r;

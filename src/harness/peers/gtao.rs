@@ -1,8 +1,8 @@
 //! CPU twin of `glsl/peer_gtao.comp` (Jimenez et al. 2016, as in XeGTAO).
 
-use super::{eye_direction, offset_texel, radius_pixels, tile_noise, EyeDepths};
+use super::{eye_direction, march_start, offset_texel, EyeDepths, Texel};
 use crate::frame::FrameConstants;
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 use std::f32::consts::{FRAC_PI_2, PI};
 
 /// XeGTAO's falloff range: the last 61.5% of the radius fades a sample to the tangent horizon.
@@ -10,22 +10,10 @@ const FALLOFF_RANGE: f32 = 0.615;
 /// XeGTAO's nearest sample offset, in pixels.
 const MIN_OFFSET: f32 = 1.3;
 
-/// Raw occlusion (1 - visibility) of the texel `p` from `slices` slices of `2 x steps` samples.
-pub(super) fn raw_occlusion(
-    fc: &FrameConstants,
-    depths: &EyeDepths,
-    p: [i32; 2],
-    pos: Vec3,
-    n: Vec3,
-    slices: u32,
-    steps: u32,
-) -> f32 {
-    let d = -pos.z;
-    let radius = radius_pixels(fc, d);
-    if radius < 1.0 {
-        return 0.0;
-    }
-    let noise = tile_noise(p);
+/// Raw occlusion (1 - visibility) of a texel from `slices` slices of `2 x steps` samples.
+pub(super) fn raw_occlusion(fc: &FrameConstants, depths: &EyeDepths, t: &Texel, slices: u32, steps: u32) -> f32 {
+    let Some((radius, noise)) = march_start(fc, t) else { return 0.0 };
+    let (p, pos, n) = (t.p, t.pos, t.n);
     let view = (-pos).normalize();
     let dmax = fc.ao_params[0];
     let falloff_mul = -1.0 / (FALLOFF_RANGE * dmax);

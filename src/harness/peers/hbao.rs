@@ -1,29 +1,17 @@
 //! CPU twin of `glsl/peer_hbao.comp` (Bavoil, Sainz & Dimitrov 2008).
 
-use super::{eye_direction, offset_texel, radius_pixels, tile_noise, EyeDepths};
+use super::{eye_direction, march_start, offset_texel, EyeDepths, Texel};
 use crate::frame::FrameConstants;
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 use std::f32::consts::{FRAC_PI_2, PI};
 
 /// `ANGLE_BIAS` of the shader: 10 degrees.
 const ANGLE_BIAS: f32 = 0.174_532_93;
 
-/// Raw occlusion of the texel `p` from `directions` x `steps` horizon samples.
-pub(super) fn raw_occlusion(
-    fc: &FrameConstants,
-    depths: &EyeDepths,
-    p: [i32; 2],
-    pos: Vec3,
-    n: Vec3,
-    directions: u32,
-    steps: u32,
-) -> f32 {
-    let d = -pos.z;
-    let radius = radius_pixels(fc, d);
-    if radius < 1.0 {
-        return 0.0;
-    }
-    let noise = tile_noise(p);
+/// Raw occlusion of a texel from `directions` x `steps` horizon samples.
+pub(super) fn raw_occlusion(fc: &FrameConstants, depths: &EyeDepths, t: &Texel, directions: u32, steps: u32) -> f32 {
+    let Some((radius, noise)) = march_start(fc, t) else { return 0.0 };
+    let (p, pos, n) = (t.p, t.pos, t.n);
     let view = (-pos).normalize();
     let dmax2 = fc.ao_params[0] * fc.ao_params[0];
     let mut sum = 0.0;

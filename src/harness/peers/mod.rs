@@ -107,6 +107,21 @@ fn eye_direction(fc: &FrameConstants, screen: Vec2) -> Vec3 {
     Vec3::new(2.0 * fc.extent[2] / fc.proj[0] * screen.x, 2.0 * fc.extent[3] / fc.proj[1] * screen.y, 0.0)
 }
 
+/// A surface texel as the raw passes take it: where it is, its eye position and normal.
+#[derive(Clone, Copy)]
+struct Texel {
+    p: [i32; 2],
+    pos: Vec3,
+    n: Vec3,
+}
+
+/// What a horizon march (HBAO, GTAO) starts from: the projected radius in pixels and the
+/// texel's noise; `None` when the radius is under a pixel (no samples, no occlusion).
+fn march_start(fc: &FrameConstants, t: &Texel) -> Option<(f32, Vec2)> {
+    let radius = radius_pixels(fc, -t.pos.z);
+    (radius >= 1.0).then(|| (radius, tile_noise(t.p)))
+}
+
 /// The texel a screen offset from the centre of `p` lands in.
 fn offset_texel(p: [i32; 2], offset: Vec2) -> [i32; 2] {
     [(p[0] as f32 + 0.5 + offset.x).floor() as i32, (p[1] as f32 + 0.5 + offset.y).floor() as i32]
@@ -151,11 +166,11 @@ pub fn peer_reference(fc: &FrameConstants, g: &GBuffer, peer: Peer) -> Result<Ve
             }
             let p = [x, y];
             let pos = fc.eye_position(p, 1, d);
-            let n = crate::reference::safe_normal(g.normal[i], pos);
+            let texel = Texel { p, pos, n: crate::reference::safe_normal(g.normal[i], pos) };
             let ao = match peer {
-                Peer::Blizzard { .. } => blizzard::raw_occlusion(fc, &depths, p, pos, n, count),
-                Peer::Hbao { .. } => hbao::raw_occlusion(fc, &depths, p, pos, n, count, steps),
-                Peer::Gtao { .. } => gtao::raw_occlusion(fc, &depths, p, pos, n, count, steps),
+                Peer::Blizzard { .. } => blizzard::raw_occlusion(fc, &depths, &texel, count),
+                Peer::Hbao { .. } => hbao::raw_occlusion(fc, &depths, &texel, count, steps),
+                Peer::Gtao { .. } => gtao::raw_occlusion(fc, &depths, &texel, count, steps),
             };
             raw[i] = f16_round(ao);
         }
