@@ -20,6 +20,6 @@ pub struct SceneArgs {
 impl SceneArgs {
     /// Loads the scene and resolves its camera and radius.
     pub fn resolve(&self) -> Result<View, Box<dyn std::error::Error>> {
-        views::resolve(self.scene.as_deref(), self.camera.as_deref(), self.view.as_deref()).map_err(Into::into)
+        views::resolve(self.scene.as_deref(), self.camera.as_deref(), self.view.as_deref())
     }
 }
