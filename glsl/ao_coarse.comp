@@ -88,5 +88,5 @@ void main() {
         ao = acc / wsum;
     }
     vec3 coarser = pc.coarser == 1u ? upsample_coarser(p, group_origin, d, n) : vec3(0.0);
-    imageStore(level_ao, p, vec4(combine(coarser, ao, raw.y), 0.0));
+    imageStore(level_ao, p, f16_round(vec4(combine(coarser, ao, raw.y), 0.0)));
 }

@@ -70,5 +70,5 @@ void main() {
     }
     imageStore(history[1u - frame.flags.w], p, uvec4(pack_history(occlusion, d)));
     float value = frame.temporal.w != 0.0 ? 1.0 - occlusion : occlusion;
-    imageStore(ao_out, p, vec4(value));
+    imageStore(ao_out, p, vec4(f16_round(value)));
 }

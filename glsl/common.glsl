@@ -74,6 +74,20 @@ vec3 normal_from_depths(ivec2 p, float d, float left, float right, float up, flo
     return safe_normal(dot(n, c) > 0.0 ? -n : n, c);
 }
 
+// v rounded to the nearest f16 value, ties to even (twin: f16_round in src/reference/). Every
+// store to a 16-bit float image goes through it, so that the store itself is exact: Vulkan
+// leaves the rounding of that conversion to the driver (llvmpipe rounds towards zero, which
+// drifted the level counts and sums by an f16 step per level and the output by up to 1.5e-3
+// at 4096x4096), and the CPU reference rounds to nearest.
+float f16_round(float v) {
+    float a = abs(v);
+    if (a < 6.103515625e-05) return roundEven(v * 16777216.0) / 16777216.0; // subnormal: steps of 2^-24
+    if (!(a < 65504.0)) return v; // beyond the largest f16, infinities and NaN: left to the store
+    uint bits = floatBitsToUint(v);
+    return uintBitsToFloat((bits + 0x0FFFu + ((bits >> 13) & 1u)) & 0xFFFFE000u);
+}
+vec4 f16_round(vec4 v) { return vec4(f16_round(v.x), f16_round(v.y), f16_round(v.z), f16_round(v.w)); }
+
 // Octahedral encoding of a unit normal into two snorm16 values.
 vec2 oct_wrap(vec2 v) {
     return (1.0 - abs(v.yx)) * vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0);

@@ -56,5 +56,5 @@ void main() {
         }
         ao = occluded / float(peer.count);
     }
-    imageStore(raw_ao, p, vec4(ao));
+    imageStore(raw_ao, p, vec4(f16_round(ao)));
 }

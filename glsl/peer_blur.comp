@@ -26,5 +26,5 @@ void main() {
             }
         }
     }
-    imageStore(ao_out, p, vec4(count > 0.0 ? sum / count : 0.0));
+    imageStore(ao_out, p, vec4(f16_round(count > 0.0 ? sum / count : 0.0)));
 }

@@ -71,5 +71,5 @@ void main() {
         }
         ao = 1.0 - clamp(visibility / float(peer.count), 0.0, 1.0);
     }
-    imageStore(raw_ao, p, vec4(ao));
+    imageStore(raw_ao, p, vec4(f16_round(ao)));
 }

@@ -56,5 +56,5 @@ void main() {
         }
         ao = clamp(sum / float(peer.count), 0.0, 1.0);
     }
-    imageStore(raw_ao, p, vec4(ao));
+    imageStore(raw_ao, p, vec4(f16_round(ao)));
 }

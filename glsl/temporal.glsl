@@ -3,7 +3,7 @@
 // precision 6e-5, far below the 1% acceptance test). CPU twin: src/reference/temporal.rs.
 
 uint pack_history(float ao, float d) {
-    return (floatBitsToUint(d) & 0xFFFFFC00u) | uint(round(clamp(ao, 0.0, 1.0) * 1023.0));
+    return (floatBitsToUint(d) & 0xFFFFFC00u) | uint(roundEven(clamp(ao, 0.0, 1.0) * 1023.0));
 }
 float history_ao(uint h) { return float(h & 0x3FFu) / 1023.0; }
 float history_depth(uint h) { return uintBitsToFloat(h & 0xFFFFFC00u); }

@@ -179,7 +179,7 @@ fn cam_unit(aspect: f32) -> Camera {
 #[test]
 fn sizes_from_one_texel_to_thousands() {
     let mut e = engine();
-    for (w, h) in [(1, 1), (2, 2), (3, 5), (8192, 1), (1, 8192), (1023, 767), (2048, 2048)] {
+    for (w, h) in [(1, 1), (2, 2), (3, 5), (8192, 1), (1, 8192), (1023, 767), (2048, 2048), (4096, 4096)] {
         let cam = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0);
         let g = scene::raycast(&sphere_on_plane(), &cam, w, h, 1.0);
         check_frame(&mut e, &format!("{w}x{h}"), g, cam, base_settings());

@@ -48,7 +48,8 @@ pub fn decode_normal(bits: u32) -> Vec3 {
     n.normalize()
 }
 
-/// `v` rounded to the nearest f16 (ties to even), as an rgba16f/r16f store does.
+/// `v` rounded to the nearest f16 (ties to even): the `f16_round()` every shader applies
+/// before a 16-bit float store (the store's own rounding is the driver's choice).
 pub fn f16_round(v: f32) -> f32 {
     f16_to_f32(f32_to_f16(v))
 }

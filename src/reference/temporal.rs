@@ -5,7 +5,7 @@ use glam::{Mat4, Vec3, Vec4};
 
 /// Packs occlusion (10-bit unorm) and eye depth (top 22 bits of its float) into one texel.
 pub fn pack_history(ao: f32, d: f32) -> u32 {
-    (d.to_bits() & 0xFFFF_FC00) | (ao.clamp(0.0, 1.0) * 1023.0).round() as u32
+    (d.to_bits() & 0xFFFF_FC00) | (ao.clamp(0.0, 1.0) * 1023.0).round_ties_even() as u32
 }
 
 /// Occlusion stored in a history texel.
