@@ -53,22 +53,15 @@ fn an_open_plane_is_unoccluded_and_a_corner_is_bounded_by_the_definition() {
     let fc = engine.constants(&module, corner_cam).unwrap();
     let mut near_corner = Vec::new();
     let to_world = corner_cam.view.inverse();
-    for y in 0..h as i32 {
-        for x in 0..w as i32 {
-            let i = (y as u32 * w + x as u32) as usize;
-            let (d, n) = engine.gbuffer.texel(&fc, [x, y]);
-            if d == 0.0 {
-                continue;
-            }
-            let world = to_world.transform_point3(fc.eye_position([x, y], 1, d));
-            assert!((0.0..=0.5 + 1e-3).contains(&out[i]), "AO {} at {world} outside [0, 1/2]", out[i]);
-            let on_floor = n.dot(glam::Mat3::from_mat4(corner_cam.view) * Vec3::Y) > 0.99;
-            if on_floor && world.z > 1.5 * settings_radius() {
-                assert!(out[i] < 0.03, "AO {} on the floor at {world}, beyond d_max of the wall", out[i]);
-            }
-            if on_floor && world.z < 0.1 {
-                near_corner.push(out[i]);
-            }
+    for (p, i, d, n) in engine.gbuffer.surface_texels(&fc) {
+        let world = to_world.transform_point3(fc.eye_position(p, 1, d));
+        assert!((0.0..=0.5 + 1e-3).contains(&out[i]), "AO {} at {world} outside [0, 1/2]", out[i]);
+        let on_floor = n.dot(glam::Mat3::from_mat4(corner_cam.view) * Vec3::Y) > 0.99;
+        if on_floor && world.z > 1.5 * settings_radius() {
+            assert!(out[i] < 0.03, "AO {} on the floor at {world}, beyond d_max of the wall", out[i]);
+        }
+        if on_floor && world.z < 0.1 {
+            near_corner.push(out[i]);
         }
     }
     let mean = near_corner.iter().sum::<f32>() / near_corner.len() as f32;
@@ -95,18 +88,11 @@ fn the_combine_is_at_least_every_levels_upsampled_maximum() {
     // Level 1's carried max is the max over levels 1..L-1; the finest adds its own AO.
     let level1 = &cpu.chain[0];
     let depth: Vec<f32> = engine.gbuffer.depth.iter().map(|&z| fc.eye_depth(z)).collect();
-    for y in 0..h as i32 {
-        for x in 0..w as i32 {
-            let i = (y as u32 * w + x as u32) as usize;
-            let (d, n) = engine.gbuffer.texel(&fc, [x, y]);
-            if d == 0.0 {
-                continue;
-            }
-            let up = reference::upsample_coarser(&fc, level1, &cpu.level_ao[0], [x, y], d, n);
-            let own = reference::ao_poisson(&fc, &depth, w as i32, h as i32, [x, y], d, n)[0];
-            let max = up[0].max(own);
-            assert!(out[i] + 1e-3 >= max, "texel ({x}, {y}): AO {} below the max over levels {max}", out[i]);
-        }
+    for (p, i, d, n) in engine.gbuffer.surface_texels(&fc) {
+        let up = reference::upsample_coarser(&fc, level1, &cpu.level_ao[0], p, d, n);
+        let own = reference::ao_poisson(&fc, &depth, w as i32, h as i32, p, d, n)[0];
+        let max = up[0].max(own);
+        assert!(out[i] + 1e-3 >= max, "texel {p:?}: AO {} below the max over levels {max}", out[i]);
     }
     common::finish(engine, module);
 }

@@ -51,6 +51,20 @@ impl GBuffer {
         (d, n)
     }
 
+    /// Every surface texel (not sky) in row order: (texel, index, eye depth, normal) as
+    /// [`GBuffer::texel`] reads them.
+    pub fn surface_texels<'a>(
+        &'a self,
+        fc: &'a FrameConstants,
+    ) -> impl Iterator<Item = ([i32; 2], usize, f32, Vec3)> + 'a {
+        let w = self.width as i32;
+        (0..(self.width * self.height) as usize).filter_map(move |i| {
+            let p = [i as i32 % w, i as i32 / w];
+            let (d, n) = self.texel(fc, p);
+            (d != 0.0).then_some((p, i, d, n))
+        })
+    }
+
     /// Eye depth of texel `p`; 0 (sky) outside the image.
     pub fn eye_depth(&self, fc: &FrameConstants, p: [i32; 2]) -> f32 {
         if p[0] < 0 || p[1] < 0 || p[0] >= self.width as i32 || p[1] >= self.height as i32 {
