@@ -68,6 +68,14 @@ struct Args {
     quick: bool,
 }
 
+/// The evaluation's camera: 60 degrees vertical, the near plane scaled to the radius.
+pub fn camera_for(eye: Vec3, target: Vec3, aspect: f32, radius: f32) -> Camera {
+    Camera {
+        view: Mat4::look_at_rh(eye, target, Vec3::Y),
+        projection: vulkan_projection(60f32.to_radians(), aspect, 0.05 * radius.min(1.0), 1000.0, false),
+    }
+}
+
 /// What a ground truth is traced for.
 pub struct TraceRequest<'a> {
     pub view: &'a View,
@@ -234,10 +242,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let harness = Harness::new(HarnessOptions { validation: false })?;
     let device = &harness.device;
     println!("device: {}", harness.device_name());
-    let camera = Camera {
-        view: Mat4::look_at_rh(view.eye, view.target, Vec3::Y),
-        projection: vulkan_projection(60f32.to_radians(), w as f32 / h as f32, 0.05 * radius.min(1.0), 1000.0, false),
-    };
+    let camera = camera_for(view.eye, view.target, w as f32 / h as f32, radius);
     let gpu_mesh = GpuMesh::new(&harness, &view.mesh)?;
     let mut gbuffer = GBufferPass::new(&harness, extent, false)?;
     harness.one_shot(|cmd| gbuffer.record(device, cmd, &gpu_mesh, &camera))?;

@@ -2,7 +2,7 @@
 //! uncovers surfaces, with and without the module's temporal filter.
 
 use ash::vk;
-use glam::{Mat4, Vec3, Vec4Swizzles};
+use glam::{Vec3, Vec4Swizzles};
 use mssao::frame::FrameConstants;
 use mssao::harness::raster::{GBufferPass, GpuMesh};
 use mssao::harness::views::View;
@@ -48,9 +48,7 @@ fn camera_at(view: &View, t: usize, aspect: f32, radius: f32) -> (Camera, Vec3, 
     let forward = view.target - view.eye;
     let side = forward.cross(Vec3::Y).normalize_or(Vec3::X) * (0.01 * forward.length() * t as f32);
     let (eye, target) = (view.eye + side, view.target + side);
-    let projection =
-        mssao::harness::raster::vulkan_projection(60f32.to_radians(), aspect, 0.05 * radius.min(1.0), 1000.0, false);
-    (Camera { view: Mat4::look_at_rh(eye, target, Vec3::Y), projection }, eye, target)
+    (crate::camera_for(eye, target, aspect, radius), eye, target)
 }
 
 /// One frame of the path: its G-buffer, constants, ground truth and each filter's output.
