@@ -23,7 +23,13 @@ shared vec2 ring_ao[RING * RING];    // raw AO, sample count
 ivec2 tile_origin; // texel at tile_depth[0]
 int tile_side;
 
+float level_depth(ivec2 q) {
+    ivec2 t = q - tile_origin;
+    return tile_depth[t.y * tile_side + t.x];
+}
+
 #include "level_ao.glsl"
+#include "coarse_tile.glsl"
 #include "upsample.glsl"
 
 void main() {
@@ -55,13 +61,13 @@ void main() {
     for (int k = local; k < RING * RING; k += GROUP_SIZE * GROUP_SIZE) {
         ivec2 q = ring_origin + ivec2(k % RING, k / RING);
         bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
-        ring_ao[k] = in_level ? ao_grid(q, extent, pc.scale, tile_depth_at(q), ring_normal[k]) : vec2(0.0);
+        ring_ao[k] = in_level ? ao_grid(q, extent, pc.scale, level_depth(q), ring_normal[k]) : vec2(0.0);
     }
     barrier();
 
     ivec2 p = group_origin + l;
     if (any(greaterThanEqual(p, extent))) return;
-    float d = tile_depth_at(p);
+    float d = level_depth(p);
     if (d == 0.0) {
         imageStore(level_ao, p, vec4(0.0));
         return;
@@ -77,7 +83,7 @@ void main() {
             [[unroll]] for (int ox = -1; ox <= 1; ++ox) {
                 ivec2 q = p + ivec2(ox, oy);
                 bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
-                float dq = tile_depth_at(q);
+                float dq = level_depth(q);
                 int ri = (rp.y + oy) * RING + rp.x + ox;
                 float g = float((2 - abs(ox)) * (2 - abs(oy)));
                 float w = (in_level && dq != 0.0) ? g * bilateral_weight(d, n, dq, ring_normal[ri]) : 0.0;
@@ -87,6 +93,6 @@ void main() {
         }
         ao = acc / wsum;
     }
-    vec3 coarser = pc.coarser == 1u ? upsample_coarser(p, group_origin, d, n) : vec3(0.0);
+    vec3 coarser = pc.coarser == 1u ? upsample_coarser(p, d, n) : vec3(0.0);
     imageStore(level_ao, p, f16_round(vec4(combine(coarser, ao, raw.y), 0.0)));
 }

@@ -1,20 +1,16 @@
 // Per-level AO estimator, shared by the coarse and the finest pass. The including shader
-// declares `float tile_depth[]` (eye depths of the level, 0 = sky) with origin `tile_origin`
-// and side `tile_side`. Both loops are branch-free: a sample outside the level, or on the pixel
-// itself, is masked out of the sum and the count; a sky sample counts but adds nothing.
-// CPU twin: src/reference/ao.rs.
+// defines `float level_depth(ivec2 q)`: the eye depth of the level at texel q (0 = sky), for
+// any q within the sampling reach of its pixels (the coarse pass from its workgroup tile, the
+// finest straight from the engine's depth). Both loops are branch-free: a sample outside the
+// level, or on the pixel itself, is masked out of the sum and the count; a sky sample counts
+// but adds nothing. CPU twin: src/reference/ao.rs.
 #include "poisson.glsl"
-
-float tile_depth_at(ivec2 q) {
-    ivec2 t = q - tile_origin;
-    return tile_depth[t.y * tile_side + t.x];
-}
 
 // Adds the sample at texel q (which must lie in the tile) to (sum, count).
 void ao_sample(ivec2 q, float inside, ivec2 extent, vec4 ray, vec3 pos, vec3 n, inout float sum, inout float count) {
     bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
     float mask = in_level ? inside : 0.0;
-    float dq = tile_depth_at(q);
+    float dq = level_depth(q);
     float term = occlusion_term(n, eye_position_at(q, ray, dq) - pos);
     sum += dq != 0.0 ? term * mask : 0.0;
     count += mask;
