@@ -180,7 +180,8 @@ impl Settings {
         Ok(())
     }
 
-    /// The sampling apron of every level: the farthest texel a sample can land from its pixel.
+    /// The sampling apron of the coarse levels' workgroup tiles: the farthest texel a sample can
+    /// land from its pixel.
     pub(crate) fn apron(&self) -> u32 {
         self.r_max.ceil() as u32
     }

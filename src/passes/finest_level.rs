@@ -6,7 +6,7 @@ use crate::error::Result;
 use crate::gpu::{self, ComputePipeline, ImageDescriptor};
 use ash::vk;
 
-/// Workgroup side (the shader's tile).
+/// Workgroup side (`GROUP_SIZE` in the shader).
 pub const GROUP: u32 = 8;
 
 pub(crate) fn pipeline(device: &ash::Device, sampler: vk::Sampler, specialization: &[u32]) -> Result<ComputePipeline> {
