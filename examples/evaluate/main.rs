@@ -107,6 +107,7 @@ pub fn ground_truth(
         r.target,
         r.radius,
         r.rays,
+        // Seed 1 adds no line, so that caches traced before seeds were keyed stay valid.
         if r.seed == 1 { String::new() } else { format!("seed {}\n", r.seed) },
     );
     Ok(ground_truth::load_or_trace(cache, &key, w, h, r.rays, || {
@@ -251,7 +252,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Ground truth on exactly these texels, cached by everything it depends on.
     let constants_inputs = gbuffer.inputs(0, camera, None);
     let fc = FrameConstants::new(&Settings { radius, ..Settings::default() }, extent, 1, &constants_inputs, false, 0)?;
-    let surface: Vec<bool> = (0..(w * h) as i32).map(|i| g.texel(&fc, [i % w as i32, i / w as i32]).0 != 0.0).collect();
+    let surface = g.surface_mask(&fc);
     let start = std::time::Instant::now();
     let request = TraceRequest {
         view: &view,

@@ -144,8 +144,7 @@ pub fn temporal_study(
             seed: 1 + t as u64,
         };
         let (gt, _) = crate::ground_truth(cache, &request)?;
-        let surface: Vec<bool> =
-            (0..(w * h) as i32).map(|i| g.eye_depth(&fc, [i % w as i32, i / w as i32]) != 0.0).collect();
+        let surface = g.surface_mask(&fc);
         std_error += gt.mean_std_error(&surface) / frames as f64;
         path.push(PathFrame { camera, g, fc, truth: gt.ao, truth_std_error: gt.std_error, outputs });
     }

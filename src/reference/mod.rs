@@ -65,6 +65,12 @@ impl GBuffer {
         })
     }
 
+    /// Whether each texel (row order) is a surface, not sky.
+    pub fn surface_mask(&self, fc: &FrameConstants) -> Vec<bool> {
+        let w = self.width as i32;
+        (0..(self.width * self.height) as i32).map(|i| self.eye_depth(fc, [i % w, i / w]) != 0.0).collect()
+    }
+
     /// Eye depth of texel `p`; 0 (sky) outside the image.
     pub fn eye_depth(&self, fc: &FrameConstants, p: [i32; 2]) -> f32 {
         if p[0] < 0 || p[1] < 0 || p[0] >= self.width as i32 || p[1] >= self.height as i32 {
