@@ -1,7 +1,8 @@
 // Shared by the peer methods of the evaluation (not part of the module): Blizzard-style SSAO,
 // HBAO and GTAO, each a raw pass followed by the same depth-aware 4x4 blur (peer_blur.comp).
 // Every peer randomises per pixel over a 4x4 tile, which the 4x4 blur then averages out.
-// CPU twins: src/harness/peers/.
+// HBAO and GTAO share their bindings and main() through peer_march.glsl. CPU twins:
+// src/harness/peers/.
 layout(push_constant) uniform Peer {
     uvec2 extent;
     uint count;  // kernel points (Blizzard), directions (HBAO), slices (GTAO)

@@ -9,11 +9,7 @@
 // heuristic, the shared 4x4 blur instead of its denoiser. CPU twin: src/harness/peers/gtao.rs.
 #include "common.glsl"
 #include "peer_common.glsl"
-
-layout(local_size_x = 8, local_size_y = 8) in;
-layout(set = 0, binding = 1) uniform sampler2D engine_depth;
-layout(set = 0, binding = 2) uniform sampler2D engine_normal;
-layout(set = 0, binding = 3, r16f) uniform image2D raw_ao;
+#include "peer_march.glsl"
 
 const float FALLOFF_RANGE = 0.615;
 const float MIN_OFFSET = 1.3;
@@ -32,44 +28,33 @@ float arc(float h, float cos_n, float angle_n) {
     return (cos_n + 2.0 * h * sin(angle_n) - cos(2.0 * h - angle_n)) / 4.0;
 }
 
-void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(p, ivec2(peer.extent)))) return;
-    float d = peer_depth(engine_depth, p);
-    float radius = d != 0.0 ? peer_radius_pixels(d) : 0.0;
-    float ao = 0.0;
-    if (radius >= 1.0) {
-        vec3 pos = eye_position(p, 1u, d);
-        vec3 n = safe_normal(texelFetch(engine_normal, p, 0).xyz, pos);
-        vec2 noise = tile_noise(p);
-        vec3 view = normalize(-pos);
-        float dmax = frame.ao_params.x;
-        vec2 falloff = vec2(-1.0 / (FALLOFF_RANGE * dmax), (1.0 - FALLOFF_RANGE) / FALLOFF_RANGE + 1.0);
-        float visibility = 0.0;
-        for (uint i = 0u; i < peer.count; ++i) {
-            float a = PI * (float(i) + noise.x) / float(peer.count);
-            vec2 dir = vec2(cos(a), sin(a));
-            vec3 direction = normalize(eye_direction(dir));
-            vec3 ortho = direction - dot(direction, view) * view;
-            vec3 axis = normalize(cross(ortho, view));
-            vec3 projected = n - axis * dot(n, axis);
-            float len = length(projected);
-            if (len < 1e-6) continue;
-            float cos_n = clamp(dot(projected, view) / len, 0.0, 1.0);
-            float angle_n = dot(ortho, projected) < 0.0 ? -acos(cos_n) : acos(cos_n);
-            vec2 lowest = vec2(cos(angle_n + 0.5 * PI), cos(angle_n - 0.5 * PI));
-            vec2 horizon = lowest;
-            for (uint j = 0u; j < peer.steps; ++j) {
-                float s = (float(j) + noise.y) / float(peer.steps);
-                float offset = MIN_OFFSET + s * s * radius;
-                sample_horizon(ivec2(floor(vec2(p) + 0.5 + dir * offset)), pos, view, lowest.x, falloff, horizon.x);
-                sample_horizon(ivec2(floor(vec2(p) + 0.5 - dir * offset)), pos, view, lowest.y, falloff, horizon.y);
-            }
-            float h0 = angle_n + clamp(-acos(clamp(horizon.y, -1.0, 1.0)) - angle_n, -0.5 * PI, 0.5 * PI);
-            float h1 = angle_n + clamp(acos(clamp(horizon.x, -1.0, 1.0)) - angle_n, -0.5 * PI, 0.5 * PI);
-            visibility += len * (arc(h0, cos_n, angle_n) + arc(h1, cos_n, angle_n));
+float march_occlusion(ivec2 p, vec3 pos, vec3 n, float radius, vec2 noise) {
+    vec3 view = normalize(-pos);
+    float dmax = frame.ao_params.x;
+    vec2 falloff = vec2(-1.0 / (FALLOFF_RANGE * dmax), (1.0 - FALLOFF_RANGE) / FALLOFF_RANGE + 1.0);
+    float visibility = 0.0;
+    for (uint i = 0u; i < peer.count; ++i) {
+        float a = PI * (float(i) + noise.x) / float(peer.count);
+        vec2 dir = vec2(cos(a), sin(a));
+        vec3 direction = normalize(eye_direction(dir));
+        vec3 ortho = direction - dot(direction, view) * view;
+        vec3 axis = normalize(cross(ortho, view));
+        vec3 projected = n - axis * dot(n, axis);
+        float len = length(projected);
+        if (len < 1e-6) continue;
+        float cos_n = clamp(dot(projected, view) / len, 0.0, 1.0);
+        float angle_n = dot(ortho, projected) < 0.0 ? -acos(cos_n) : acos(cos_n);
+        vec2 lowest = vec2(cos(angle_n + 0.5 * PI), cos(angle_n - 0.5 * PI));
+        vec2 horizon = lowest;
+        for (uint j = 0u; j < peer.steps; ++j) {
+            float s = (float(j) + noise.y) / float(peer.steps);
+            float offset = MIN_OFFSET + s * s * radius;
+            sample_horizon(ivec2(floor(vec2(p) + 0.5 + dir * offset)), pos, view, lowest.x, falloff, horizon.x);
+            sample_horizon(ivec2(floor(vec2(p) + 0.5 - dir * offset)), pos, view, lowest.y, falloff, horizon.y);
         }
-        ao = 1.0 - clamp(visibility / float(peer.count), 0.0, 1.0);
+        float h0 = angle_n + clamp(-acos(clamp(horizon.y, -1.0, 1.0)) - angle_n, -0.5 * PI, 0.5 * PI);
+        float h1 = angle_n + clamp(acos(clamp(horizon.x, -1.0, 1.0)) - angle_n, -0.5 * PI, 0.5 * PI);
+        visibility += len * (arc(h0, cos_n, angle_n) + arc(h1, cos_n, angle_n));
     }
-    imageStore(raw_ao, p, vec4(f16_round(ao)));
+    return 1.0 - clamp(visibility / float(peer.count), 0.0, 1.0);
 }
