@@ -38,6 +38,9 @@ struct Args {
     /// Turn the temporal filter off.
     #[arg(long)]
     no_temporal: bool,
+    /// Interleaved sampling at the coarse levels (`Settings::interleave`).
+    #[arg(long)]
+    interleave: bool,
     /// Cases, comma separated: courtyard, half-sky, far, small-radius, large-radius.
     #[arg(long, default_value = "courtyard,half-sky,far,small-radius,large-radius", value_delimiter = ',')]
     cases: Vec<String>,
@@ -79,7 +82,6 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
         required += f64::from(reference::ao_poisson(fc, gbuffer, &depth, p, d, n)[1]);
     }
     walked += pixels * f64::from(settings.finest_samples);
-    let constants = &fc.constants;
     let mut level = None::<ChainLevel>;
     for _ in 1..levels {
         let next = match &level {
@@ -93,12 +95,12 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
                 let (d, n) = (next.depth[i], reference::decode_normal(next.normal[i]));
                 required += f64::from(reference::ao_grid(fc, &next, [x, y], d, n)[1]);
                 if d != 0.0 {
-                    // The loops walk the odd offsets up to the texel's radius (at most r_max),
-                    // as glsl/level_ao.glsl bounds them.
-                    let pixels_per_unit = 0.5 * constants.height / next.scale as f32 * constants.proj_11.abs() / d;
-                    let r = constants.max_radius_pixels.min(constants.radius * pixels_per_unit);
-                    let reach = r as i32 - (1 - (r as i32 & 1));
-                    level_walked += f64::from((reach + 1).max(0).pow(2));
+                    // The loops walk the texel's grid offsets up to its radius, as
+                    // glsl/level_ao.glsl bounds them.
+                    let r = reference::projected_radius(fc, d, next.scale);
+                    let walks = |o: i32| o.abs() as f32 <= r.floor();
+                    let offsets = reference::grid_offsets(fc, [x & 1, y & 1]);
+                    level_walked += offsets.iter().filter(|o| walks(o[0]) && walks(o[1])).count() as f64;
                 }
             }
         }
@@ -135,6 +137,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         if args.no_temporal {
             settings.temporal_weight = None;
         }
+        settings.interleave |= args.interleave;
         let (w, h) = (size.width, size.height);
         let camera = synthetic::camera(case.eye, case.target, w as f32 / h as f32, 0.1, 200.0);
         let gbuffer = synthetic::raycast(&case.prims, &camera, w, h, 1.0);
@@ -194,8 +197,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("device: {device_name}");
     if let Some(path) = args.json {
-        let report =
-            json!({ "device": device_name, "preset": args.preset, "temporal": !args.no_temporal, "cases": results });
+        let report = json!({ "device": device_name, "preset": args.preset, "temporal": !args.no_temporal, "interleave": args.interleave, "cases": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }

@@ -43,6 +43,7 @@ layout(constant_id = 2) const bool BLUR = true;
 layout(constant_id = 3) const bool TEMPORAL = true;
 layout(constant_id = 4) const int ESTIMATOR = 0; // 0 published, 1 solid angle (Settings::estimator)
 const int ESTIMATOR_PUBLISHED = 0;
+layout(constant_id = 6) const bool INTERLEAVE = false; // 2x2 interleaved coarse grid (Settings::interleave)
 
 // Cap of the scaled depth difference in the bilateral weight (twin: src/reference/upsample.rs).
 const float MAX_DEPTH_DIFFERENCE = 1e30;

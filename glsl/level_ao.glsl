@@ -65,24 +65,42 @@ vec2 level_result(float sum, float count, float expected) {
     return vec2(sum * expected / count, count);
 }
 
+// The largest odd offset not beyond `radius` texels (-1: none).
+int largest_odd_offset(float radius) {
+    int o = int(radius);
+    return o - (1 - (o & 1));
+}
+
+// The first offset of an interleaved row or column: the grid's offsets -full, -full + 2, ...
+// are dealt out in turn to the two parities, and the walk starts at the first of this
+// `parity`'s that is not below -reach.
+int first_interleaved_offset(int full, int reach, int parity) {
+    int o = -full + 2 * parity;
+    return o + 4 * ((max(0, -reach - o) + 3) / 4);
+}
+
 // AO of the pixel p (depth d, normal n) at a coarse level: the dense grid of odd offsets
 // (+-1, +-3, +-5, ...) within the projected radius (published: a square of that half-width;
-// solid angle: the ring beyond half the finer level's radius). Returns (AO, sample count).
+// solid angle: the ring beyond half the finer level's radius), or with INTERLEAVE the quarter
+// of it that p's parity takes. Returns (AO, sample count), the count of the whole pattern.
 vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
     vec4 ray = ray_coefficients(scale);
     vec3 pos = eye_position_at(p, ray, d);
     float r = projected_radius(d, scale);
     float inner = 0.5 * projected_radius(d, scale / 2u);
-    // The largest odd offset within this texel's radius (r_max at most): the loops walk no
-    // offset the radius masks out; neighbouring texels have similar radii, so SIMD rows stay
-    // nearly full.
-    int reach = int(min(frame.max_radius_pixels, r));
-    reach -= 1 - (reach & 1);
+    // The loops walk no offset the radius masks out; neighbouring texels have similar radii,
+    // so SIMD rows stay nearly full.
+    int reach = largest_odd_offset(min(frame.max_radius_pixels, r));
+    int full = largest_odd_offset(frame.max_radius_pixels);
+    ivec2 first = INTERLEAVE ? ivec2(first_interleaved_offset(full, reach, p.x & 1),
+                                     first_interleaved_offset(full, reach, p.y & 1))
+                             : ivec2(-reach);
+    int step = INTERLEAVE ? 4 : 2;
     float sum = 0.0, count = 0.0;
-    for (int oy = -reach; oy <= reach; oy += 2) {
+    for (int oy = first.y; oy <= reach; oy += step) {
         float row = float(abs(oy)) > r ? 0.0 : 1.0;
-        for (int ox = -reach; ox <= reach; ox += 2) {
+        for (int ox = first.x; ox <= reach; ox += step) {
             float inside;
             if (ESTIMATOR == ESTIMATOR_PUBLISHED) {
                 inside = float(abs(ox)) > r ? 0.0 : row;
@@ -94,7 +112,11 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
             ao_sample(p + ivec2(ox, oy), inside, 4.0, extent, ray, pos, n, sum, count);
         }
     }
-    return level_result(sum, count, PI * (r * r - inner * inner) / 4.0);
+    // Interleaved, the samples taken are a quarter of the pattern: the published average
+    // estimates the whole pattern's, and the solid-angle sum is scaled to the whole ring by
+    // `expected / count`; the count returned is the whole pattern's, as the combine weighs it.
+    vec2 result = level_result(sum, count, PI * (r * r - inner * inner) / 4.0);
+    return INTERLEAVE ? vec2(result.x, 4.0 * result.y) : result;
 }
 
 // AO of the pixel p at the finest level: the first FINEST_SAMPLES points of the Poisson disk

@@ -94,6 +94,11 @@ pub struct Settings {
     pub finest_samples: u32,
     /// 3x3 bilateral blur of each coarse level's AO.
     pub blur: bool,
+    /// Interleaved sampling at the coarse levels: each texel of a 2x2 block takes a different
+    /// quarter of the grid (every second odd offset on each axis, by the texel's parity), and the
+    /// 3x3 blur, whose 1-2-1 weights give the four parities equal shares, reassembles the whole
+    /// pattern. A quarter of the coarse samples; needs `blur`.
+    pub interleave: bool,
     /// Temporal filter: weight of the reprojected history in [0, 1); `None` is off.
     pub temporal_weight: Option<f32>,
     /// Reprojected depths must agree within this relative difference (prototype: 0.01).
@@ -122,6 +127,7 @@ impl Default for Settings {
             normal_exponent: 8.0,
             normal_offset: 0.1,
             blur: true,
+            interleave: false,
             temporal_weight: Some(0.6),
             temporal_depth_tolerance: 0.01,
             depth: DepthConvention::Standard,
@@ -206,6 +212,13 @@ impl Settings {
                 name: "finest_samples",
                 value: self.finest_samples.to_string(),
                 expected: "1 to 32",
+            });
+        }
+        if self.interleave && !self.blur {
+            return Err(Error::InvalidSetting {
+                name: "interleave",
+                value: "true".into(),
+                expected: "false without the blur, which reassembles the interleaved samples",
             });
         }
         check("depth_exponent", self.depth_exponent, (0.0..=64.0).contains(&self.depth_exponent), "0 to 64")?;

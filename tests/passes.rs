@@ -119,6 +119,42 @@ fn the_solid_angle_estimator_matches_the_cpu_reference_with_given_and_reconstruc
 }
 
 #[test]
+fn interleaved_coarse_sampling_matches_the_cpu_reference_for_both_estimators() {
+    let interleaved = Settings { interleave: true, ..settings() };
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, interleaved);
+    let solid_angle = Settings { estimator: mssao::Estimator::SolidAngle, ..interleaved };
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, solid_angle);
+}
+
+/// What the 3x3 blur reassembles: the four parities of a 2x2 block take disjoint quarters of
+/// the grid whose union is the whole grid, for every `r_max`.
+#[test]
+fn the_interleaved_parities_partition_the_grid() {
+    let camera = scene::camera(glam::Vec3::new(0.0, 1.0, 3.0), glam::Vec3::ZERO, 1.0, 0.1, 100.0);
+    for r_max in [1.0, 2.5, 3.0, 5.0, 8.0] {
+        let full = Settings { r_max, ..settings() };
+        // The odd offsets -largest..=largest, largest the largest odd integer not above r_max.
+        let largest = (r_max as usize - 1) | 1;
+        let per_axis = largest + 1;
+        let fc = scene::cpu_frame(&full, camera, W, H, false).unwrap();
+        let mut whole = reference::grid_offsets(&fc, [0, 0]);
+        assert_eq!(whole.len(), per_axis * per_axis, "r_max {r_max}: the whole grid");
+        let fc = scene::cpu_frame(&Settings { interleave: true, ..full }, camera, W, H, false).unwrap();
+        // Dealt out in turn per axis: parity 0 takes the first, third, ... offset.
+        let share = |parity: i32| if parity == 0 { per_axis.div_ceil(2) } else { per_axis / 2 };
+        let mut dealt: Vec<[i32; 2]> = Vec::new();
+        for parity in [[0, 0], [1, 0], [0, 1], [1, 1]] {
+            let quarter = reference::grid_offsets(&fc, parity);
+            assert_eq!(quarter.len(), share(parity[0]) * share(parity[1]), "r_max {r_max} parity {parity:?}");
+            dealt.extend(quarter);
+        }
+        whole.sort();
+        dealt.sort();
+        assert_eq!(dealt, whole, "r_max {r_max}: the parities' offsets are not a partition of the grid");
+    }
+}
+
+#[test]
 fn normals_reconstructed_from_depth_match_the_cpu_reference() {
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, settings());
 }

@@ -19,6 +19,6 @@ pub static PASS: Pass = Pass {
         Reads(LevelAo(Coarser)),
         Writes(LevelAo(This)),
     ],
-    specialization: &[Constant::Blur, Constant::Estimator],
+    specialization: &[Constant::Blur, Constant::Estimator, Constant::Interleave],
     timing: "level",
 };

@@ -144,6 +144,8 @@ pub enum Constant {
     /// `FIRST_LEVEL` of `downsample.comp`: set by the pass, not the variant (whether it runs
     /// at [`RunsAt::FirstCoarseLevel`]).
     FirstLevel = 5,
+    /// `INTERLEAVE`: 2x2 interleaved sampling of the coarse grid.
+    Interleave = 6,
 }
 
 /// How the shaders decode the engine's normals (`NORMAL_ENCODING`).
@@ -178,6 +180,8 @@ pub struct ShaderVariant {
     pub normal_encoding: NormalEncoding,
     /// [`Settings::blur`].
     pub blur: bool,
+    /// [`Settings::interleave`].
+    pub interleave: bool,
     /// Whether the temporal filter runs ([`Settings::temporal_weight`] is set).
     pub temporal: bool,
     /// [`Settings::estimator`].
@@ -191,6 +195,7 @@ impl ShaderVariant {
             finest_samples: settings.finest_samples,
             normal_encoding: NormalEncoding::of(normal_format),
             blur: settings.blur,
+            interleave: settings.interleave,
             temporal: settings.temporal_weight.is_some(),
             estimator: settings.estimator,
         }
@@ -230,6 +235,7 @@ impl Pass {
             Constant::FinestSamples => variant.finest_samples,
             Constant::NormalEncoding => variant.normal_encoding as u32,
             Constant::Blur => u32::from(variant.blur),
+            Constant::Interleave => u32::from(variant.interleave),
             Constant::Temporal => u32::from(variant.temporal),
             Constant::Estimator => variant.estimator as u32,
             Constant::FirstLevel => u32::from(self.runs_at == RunsAt::FirstCoarseLevel),

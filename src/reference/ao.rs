@@ -147,20 +147,35 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     let r = projected_radius(fc, d, level.scale);
     let inner = 0.5 * projected_radius(fc, d, level.scale / 2);
     let mut acc = [0.0; 2];
-    for oy in (-7..=7i32).step_by(2) {
-        for ox in (-7..=7i32).step_by(2) {
-            let inside = if solid_angle(fc) {
-                let o2 = (ox * ox + oy * oy) as f32;
-                o2 > inner * inner && o2 <= r * r
-            } else {
-                ox.abs() as f32 <= r && oy.abs() as f32 <= r
-            };
-            if inside {
-                samples.add([p[0] + ox, p[1] + oy], 4.0, &mut acc);
-            }
+    for [ox, oy] in grid_offsets(fc, [p[0] & 1, p[1] & 1]) {
+        let inside = if solid_angle(fc) {
+            let o2 = (ox * ox + oy * oy) as f32;
+            o2 > inner * inner && o2 <= r * r
+        } else {
+            ox.abs() as f32 <= r && oy.abs() as f32 <= r
+        };
+        if inside {
+            samples.add([p[0] + ox, p[1] + oy], 4.0, &mut acc);
         }
     }
-    level_result(fc, acc, std::f32::consts::PI * (r * r - inner * inner) / 4.0)
+    let [ao, count] = level_result(fc, acc, std::f32::consts::PI * (r * r - inner * inner) / 4.0);
+    [ao, if fc.variant.interleave { 4.0 * count } else { count }]
+}
+
+/// The grid offsets a coarse texel of `parity` (its coordinates' lowest bits) samples before
+/// its radius masks them: every odd offset within `r_max`, or with interleaving the quarter its
+/// parity takes (the grid's offsets from -full dealt out in turn to the two parities, per axis).
+pub fn grid_offsets(fc: &CpuFrame, parity: [i32; 2]) -> Vec<[i32; 2]> {
+    let full = largest_odd_offset(fc.constants.max_radius_pixels);
+    let taken = |o: i32, parity: i32| !fc.variant.interleave || ((o + full) / 2).rem_euclid(2) == parity;
+    let axis = |parity| (-full..=full).step_by(2).filter(move |&o| taken(o, parity));
+    axis(parity[1]).flat_map(|oy| axis(parity[0]).map(move |ox| [ox, oy])).collect()
+}
+
+/// The largest odd offset not beyond `radius` texels (-1: none).
+fn largest_odd_offset(radius: f32) -> i32 {
+    let o = radius as i32;
+    o - (1 - (o & 1))
 }
 
 /// (AO, sample count) at a full-resolution texel of `gbuffer`: the Poisson disk scaled by the
