@@ -99,7 +99,7 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
                     // glsl/level_ao.glsl bounds them.
                     let r = reference::projected_radius(fc, d, next.scale);
                     let walks = |o: i32| o.abs() as f32 <= r.floor();
-                    let offsets = reference::grid_offsets(fc, [x & 1, y & 1]);
+                    let offsets = reference::grid_offsets(fc, reference::grid_parity(fc, [x, y]));
                     level_walked += offsets.iter().filter(|o| walks(o[0]) && walks(o[1])).count() as f64;
                 }
             }

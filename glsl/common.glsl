@@ -29,8 +29,11 @@ layout(set = 0, binding = 0, std140) uniform Frame {
     float history_depth_tolerance; // relative eye-depth difference a history texel may have
     uint output_accessibility;     // 1: output 1 - occlusion, 0: occlusion
     uint apron;                    // texels a coarse-level tile loads beyond its edges
+    vec2 sample_rotation;          // cos, sin of this frame's rotation of the finest disk
+    uint grid_phase;               // this frame's flip of the interleaved parities (x bit 0, y bit 1)
     uint padding0;                 // pads the last row to 16 bytes
     uint padding1;
+    uint padding2;
 } frame;
 
 // Specialisation constants, fixed when the module builds its pipelines from the settings:

@@ -93,8 +93,9 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     // so SIMD rows stay nearly full.
     int reach = largest_odd_offset(min(frame.max_radius_pixels, r));
     int full = largest_odd_offset(frame.max_radius_pixels);
-    ivec2 first = INTERLEAVE ? ivec2(first_interleaved_offset(full, reach, p.x & 1),
-                                     first_interleaved_offset(full, reach, p.y & 1))
+    ivec2 parity = (p ^ ivec2(frame.grid_phase, frame.grid_phase >> 1)) & 1;
+    ivec2 first = INTERLEAVE ? ivec2(first_interleaved_offset(full, reach, parity.x),
+                                     first_interleaved_offset(full, reach, parity.y))
                              : ivec2(-reach);
     int step = INTERLEAVE ? 4 : 2;
     float sum = 0.0, count = 0.0;
@@ -119,8 +120,9 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     return INTERLEAVE ? vec2(result.x, 4.0 * result.y) : result;
 }
 
-// AO of the pixel p at the finest level: the first FINEST_SAMPLES points of the Poisson disk
-// scaled by the projected radius, each offset rounded to the texel it lands in.
+// AO of the pixel p at the finest level: the first FINEST_SAMPLES points of the Poisson disk,
+// rotated by this frame's angle (with the temporal filter) and scaled by the projected radius,
+// each offset rounded to the texel it lands in.
 vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
     vec4 ray = ray_coefficients(1u);
@@ -130,8 +132,11 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
     float samples = float(min(FINEST_SAMPLES, POISSON_MAX));
     float texels = PI * r * r / samples;
     float sum = 0.0, count = 0.0;
+    vec2 c = frame.sample_rotation;
     [[unroll]] for (int k = 0; k < min(FINEST_SAMPLES, POISSON_MAX); ++k) {
-        ivec2 q = ivec2(floor(centre + POISSON[k] * r));
+        vec2 o = TEMPORAL ? vec2(c.x * POISSON[k].x - c.y * POISSON[k].y, c.y * POISSON[k].x + c.x * POISSON[k].y)
+                          : POISSON[k];
+        ivec2 q = ivec2(floor(centre + o * r));
         ao_sample(q, q == p ? 0.0 : 1.0, texels, extent, ray, pos, n, sum, count);
     }
     return level_result(sum, count, samples);

@@ -137,14 +137,41 @@ pub struct FrameConstants {
     pub output_accessibility: u32,
     /// Texels a coarse-level tile loads beyond its edges: the farthest a sample can reach.
     pub apron: u32,
+    /// Cosine and sine of this frame's rotation of the finest Poisson disk
+    /// ([`Settings::rotate_samples`]; 1, 0 otherwise).
+    pub sample_rotation: [f32; 2],
+    /// This frame's flip of the interleaved parities, x in bit 0, y in bit 1
+    /// ([`Settings::rotate_samples`]; 0 otherwise).
+    pub grid_phase: u32,
     /// Pads the last row to 16 bytes.
-    pub padding: [u32; 2],
+    pub padding: [u32; 3],
+}
+
+/// Where a frame stands in the module's sequence of frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameSequence {
+    /// Whether last frame's history may be used.
+    pub history_valid: bool,
+    /// Frames the module recorded before this one (wrapping): picks the sample rotation.
+    pub number: u32,
+}
+
+impl FrameSequence {
+    /// A module's first frame.
+    pub const FIRST: Self = Self { history_valid: false, number: 0 };
+}
+
+/// The rotation of the finest Poisson disk in frame `number`, radians: multiples of the golden
+/// angle, so that every run of consecutive frames spreads its rotations evenly over the circle
+/// (the gaps between n of them take at most three lengths, the largest under 2.7 x 2 pi / n).
+pub fn sample_rotation(number: u32) -> f64 {
+    let golden_angle = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (f64::from(number) * golden_angle).rem_euclid(std::f64::consts::TAU)
 }
 
 impl FrameConstants {
-    /// The constants for one frame. `history_valid` says whether last frame's history may be
-    /// used.
-    pub fn new(settings: &Settings, extent: vk::Extent2D, inputs: &FrameInputs, history_valid: bool) -> Result<Self> {
+    /// The constants for one frame at `sequence`.
+    pub fn new(settings: &Settings, extent: vk::Extent2D, inputs: &FrameInputs, sequence: FrameSequence) -> Result<Self> {
         let projection = Projection::from_matrix(&inputs.camera.projection)?;
         check_view(&inputs.camera.view, "camera")?;
         let sky_depth = match settings.depth {
@@ -153,7 +180,7 @@ impl FrameConstants {
         };
         let (w, h) = (extent.width as f32, extent.height as f32);
         let (reproject, temporal_on) = match (settings.temporal_weight, inputs.previous_camera) {
-            (Some(_), Some(prev)) if history_valid => {
+            (Some(_), Some(prev)) if sequence.history_valid => {
                 Projection::from_matrix(&prev.projection)?;
                 check_view(&prev.view, "previous camera")?;
                 (reprojection(&inputs.camera, &prev), true)
@@ -166,6 +193,13 @@ impl FrameConstants {
                 let r = glam::Mat3::from_mat4(inputs.camera.view);
                 Mat4::from_mat3(r)
             }
+        };
+        let rotate = settings.rotate_samples && settings.temporal_weight.is_some();
+        let (sample_rotation, grid_phase) = if rotate {
+            let angle = sample_rotation(sequence.number);
+            ([angle.cos() as f32, angle.sin() as f32], sequence.number % 4)
+        } else {
+            ([1.0, 0.0], 0)
         };
         let [proj_00, proj_11, proj_20, proj_21] = projection.scale_offset;
         let [proj_22, proj_32] = projection.depth;
@@ -194,7 +228,9 @@ impl FrameConstants {
             history_depth_tolerance: settings.temporal_depth_tolerance,
             output_accessibility: u32::from(settings.output == OutputValue::Accessibility),
             apron: settings.apron(),
-            padding: [0; 2],
+            sample_rotation,
+            grid_phase,
+            padding: [0; 3],
         })
     }
 
@@ -281,5 +317,5 @@ impl LevelPush {
     }
 }
 
-const _: () = assert!(std::mem::size_of::<FrameConstants>() == 2 * 64 + 6 * 16);
+const _: () = assert!(std::mem::size_of::<FrameConstants>() == 2 * 64 + 7 * 16);
 const _: () = assert!(std::mem::size_of::<LevelPush>() == 24);

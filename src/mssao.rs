@@ -13,7 +13,7 @@
 //! Every arrow is a compute dispatch followed by one compute-to-compute memory barrier.
 
 use crate::error::{Error, Result, VkContext};
-use crate::frame::{FrameConstants, FrameInputs, LevelPush};
+use crate::frame::{FrameConstants, FrameInputs, FrameSequence, LevelPush};
 use crate::gpu::{self, ComputePipeline, DescriptorPool, GpuImage, ImageAccess, ImageSpec};
 use crate::passes::{
     self, coarse_level, downsample, finest_level, Binding, EngineImage, ModuleImage, Pass, ShaderVariant,
@@ -417,6 +417,8 @@ pub struct Mssao {
     /// Which history image holds last frame's history.
     history_read: usize,
     history_valid: bool,
+    /// Frames recorded so far (wrapping): picks each frame's sample rotation.
+    frames_recorded: u32,
     destroyed: bool,
 }
 
@@ -474,6 +476,7 @@ impl Mssao {
             output_handed_out: false,
             history_read: 0,
             history_valid: false,
+            frames_recorded: 0,
             destroyed: false,
         })
     }
@@ -581,7 +584,8 @@ impl Mssao {
         self.check_inputs(inputs)?;
         let extent = self.config.extent;
         let levels = self.levels.count;
-        let constants = FrameConstants::new(&self.config.settings, extent, inputs, self.history_valid)?;
+        let sequence = FrameSequence { history_valid: self.history_valid, number: self.frames_recorded };
+        let constants = FrameConstants::new(&self.config.settings, extent, inputs, sequence)?;
         let slot_index = inputs.frame_index;
         self.shared.write_constants(slot_index, &constants);
         self.write_inputs(slot_index, inputs);
@@ -649,6 +653,7 @@ impl Mssao {
         self.images_fresh = false;
         self.history_read = 1 - self.history_read;
         self.history_valid = self.config.settings.temporal_weight.is_some();
+        self.frames_recorded = self.frames_recorded.wrapping_add(1);
         Ok(result)
     }
 

@@ -101,6 +101,10 @@ pub struct Settings {
     pub interleave: bool,
     /// Temporal filter: weight of the reprojected history in [0, 1); `None` is off.
     pub temporal_weight: Option<f32>,
+    /// With the temporal filter, rotate the finest Poisson disk by the golden angle every frame
+    /// (and flip the interleaved parities), so that the history accumulates samples one frame
+    /// does not take; without it, each frame takes the same samples.
+    pub rotate_samples: bool,
     /// Reprojected depths must agree within this relative difference (prototype: 0.01).
     pub temporal_depth_tolerance: f32,
     /// Depth buffer convention.
@@ -129,6 +133,7 @@ impl Default for Settings {
             blur: true,
             interleave: false,
             temporal_weight: Some(0.6),
+            rotate_samples: false,
             temporal_depth_tolerance: 0.01,
             depth: DepthConvention::Standard,
             normals: NormalSpace::View,

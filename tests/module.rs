@@ -4,6 +4,7 @@ mod common;
 
 use ash::vk;
 use glam::Vec3;
+use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::reference::{self, history_ao, CpuFrame};
 use mssao::{Error, Levels, OutputValue, Settings};
@@ -114,7 +115,8 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
         let slot = frame % 2;
         engine.frame(&mut module, slot, cam(0.0), previous).unwrap();
         let inputs = engine.inputs(slot, cam(0.0), previous);
-        let fc = CpuFrame::new(&settings, module.extent(), &inputs, frame > 0).unwrap();
+        let sequence = FrameSequence { history_valid: frame > 0, number: frame as u32 };
+        let fc = CpuFrame::new(&settings, module.extent(), &inputs, sequence).unwrap();
         let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &history);
         let gpu = engine.read_output(&module).unwrap();
         let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
@@ -157,6 +159,66 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
     let written = engine.read_history(&module).unwrap();
     assert!(written.iter().zip(&single).all(|(&h, &s)| (history_ao(h) - s).abs() <= 1.0 / 1023.0 + 1e-3));
     common::finish(engine, module);
+}
+
+#[test]
+fn rotated_samples_follow_the_reference_frame_by_frame_and_differ_between_frames() {
+    // Without interleaving only the finest disk's rotation changes the samples.
+    for interleave in [false, true] {
+        rotated_samples_follow_the_reference(interleave);
+    }
+}
+
+fn rotated_samples_follow_the_reference(interleave: bool) {
+    let (w, h) = (64, 48);
+    let prims = scene::named_scenes().remove(3).1; // sphere on plane
+    let settings = Settings { output: OutputValue::Occlusion, rotate_samples: true, interleave, ..Settings::default() };
+    let camera = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0);
+    let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+    let mut module = engine.module(settings).unwrap();
+    let levels = module.levels().count;
+    let mut history = vec![0u32; (w * h) as usize];
+    let mut singles = Vec::new();
+    for frame in 0..8u32 {
+        let previous = (frame > 0).then_some(camera);
+        engine.frame(&mut module, frame as usize % 2, camera, previous).unwrap();
+        let inputs = engine.inputs(frame as usize % 2, camera, previous);
+        let sequence = FrameSequence { history_valid: frame > 0, number: frame };
+        let fc = CpuFrame::new(&settings, module.extent(), &inputs, sequence).unwrap();
+        let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &history);
+        let gpu = engine.read_output(&module).unwrap();
+        let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+        assert!(diff <= 2e-3, "frame {frame}: GPU and CPU rotated temporal outputs differ by {diff}");
+        history = engine.read_history(&module).unwrap();
+        let single = FrameSequence { history_valid: false, ..sequence };
+        let fc = CpuFrame::new(&settings, module.extent(), &inputs, single).unwrap();
+        singles.push(reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output);
+    }
+    // Each frame takes other samples: consecutive single-frame results differ on the occluded
+    // texels (the open floor is 0 with any samples).
+    for (frame, pair) in singles.windows(2).enumerate() {
+        let occluded = pair[0].iter().zip(&pair[1]).filter(|(a, _)| **a > 0.05);
+        let (n, changed) = occluded.fold((0, 0), |(n, c), (a, b)| (n + 1, c + usize::from((a - b).abs() > 2e-3)));
+        eprintln!("interleave {interleave}, frames {frame}, {}: {changed} of {n} occluded texels changed", frame + 1);
+        assert!(changed * 2 > n, "frames {frame} and {}: {changed} of {n} occluded texels changed", frame + 1);
+    }
+    common::finish(engine, module);
+}
+
+/// The rotations of any run of consecutive frames spread over the circle (the three-gap
+/// theorem for multiples of the golden angle): no gap between n of them exceeds 2.7 x 2 pi / n.
+#[test]
+fn the_sample_rotations_of_consecutive_frames_spread_over_the_circle() {
+    for start in [0u32, 1, 1000, u32::MAX - 70] {
+        for n in [2u32, 3, 5, 8, 13, 32, 64] {
+            let mut angles: Vec<f64> = (0..n).map(|k| mssao::frame::sample_rotation(start.wrapping_add(k))).collect();
+            angles.sort_by(f64::total_cmp);
+            let wrap = angles[0] + std::f64::consts::TAU - angles[n as usize - 1];
+            let largest = angles.windows(2).map(|a| a[1] - a[0]).fold(wrap, f64::max);
+            let bound = 2.7 * std::f64::consts::TAU / f64::from(n);
+            assert!(largest < bound, "frames {start}..+{n}: a gap of {largest:.3} rad (bound {bound:.3})");
+        }
+    }
 }
 
 #[test]

@@ -4,6 +4,7 @@
 mod common;
 
 use ash::vk;
+use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, named_scenes};
 use mssao::harness::TestEngine;
 use mssao::reference::{self, decode_normal, CpuFrame};
@@ -50,7 +51,7 @@ fn compare_all_passes(depth_format: vk::Format, normal_format: vk::Format, norma
         engine.frame(&mut module, 0, camera, None).unwrap();
 
         let inputs = engine.inputs(0, camera, None);
-        let fc = CpuFrame::new(&settings, module.extent(), &inputs, false).unwrap();
+        let fc = CpuFrame::new(&settings, module.extent(), &inputs, FrameSequence::FIRST).unwrap();
         let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
 
         for level in 1..levels as usize {

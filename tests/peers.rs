@@ -4,7 +4,7 @@
 mod common;
 
 use glam::Vec3;
-use mssao::frame::FrameConstants;
+use mssao::frame::{FrameConstants, FrameSequence};
 use mssao::harness::peers::{peer_reference, sao_tap_statistics, Peer, PeerSsao};
 use mssao::harness::synthetic::{self as scene, named_scenes, Prim};
 use mssao::harness::TestEngine;
@@ -29,7 +29,8 @@ fn show(engine: &mut TestEngine, prims: &[Prim], camera: Camera) -> FrameConstan
     engine.gbuffer = scene::raycast(prims, &camera, SIZE.0, SIZE.1, 1.0);
     engine.upload().unwrap();
     let extent = ash::vk::Extent2D { width: SIZE.0, height: SIZE.1 };
-    FrameConstants::new(&mssao::Settings::default(), extent, &engine.inputs(0, camera, None), false).unwrap()
+    FrameConstants::new(&mssao::Settings::default(), extent, &engine.inputs(0, camera, None), FrameSequence::FIRST)
+        .unwrap()
 }
 
 fn mean(v: &[f32]) -> f32 {
@@ -104,7 +105,7 @@ fn peer_budgets_out_of_range_are_refused() {
         &mssao::Settings::default(),
         ash::vk::Extent2D { width: 4, height: 4 },
         &engine.inputs(0, camera_of(Vec3::Z, Vec3::ZERO), None),
-        false,
+        FrameSequence::FIRST,
     )
     .unwrap();
     let bad =
@@ -269,7 +270,7 @@ fn sao_keeps_its_taps_per_pixel_flat_and_reads_coarser_levels_as_the_radius_grow
     let mut previous_level = -1.0;
     for scale in [1.0f32, 4.0, 16.0] {
         let settings = mssao::Settings { radius: scale, ..mssao::Settings::default() };
-        let fc = FrameConstants::new(&settings, extent, &engine.inputs(0, camera, None), false).unwrap();
+        let fc = FrameConstants::new(&settings, extent, &engine.inputs(0, camera, None), FrameSequence::FIRST).unwrap();
         let stats = sao_tap_statistics(&fc, &engine.gbuffer, peer).unwrap();
         let times = (0..3).map(|_| peers.run(&engine.h, &fc, peer).unwrap().raw).fold(f64::INFINITY, f64::min);
         let label = format!("{name}, radius x{scale}");

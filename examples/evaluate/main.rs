@@ -22,6 +22,7 @@ use ash::vk;
 use clap::Parser;
 use glam::{Mat4, Vec3};
 use indicatif::{ProgressBar, ProgressStyle};
+use mssao::frame::FrameSequence;
 use mssao::harness::floor::FloorPass;
 use mssao::harness::ground_truth::{self, GroundTruth, HeightField, TraceSettings, Tracer};
 use mssao::harness::metrics::{self, ErrorMetrics};
@@ -632,7 +633,7 @@ fn study_scene(
         Levels::Auto { .. } => 5,
     };
     let constants_inputs = gbuffer.inputs(0, camera, None);
-    let precision_fc = CpuFrame::new(&default_settings, extent, &constants_inputs, false)?;
+    let precision_fc = CpuFrame::new(&default_settings, extent, &constants_inputs, FrameSequence::FIRST)?;
     let surface = g.surface_mask(&precision_fc);
     let precision: Vec<(&str, ErrorMetrics)> = [("fp16", Precision::Half), ("fp32", Precision::Full)]
         .into_iter()
@@ -710,7 +711,8 @@ fn evaluate_radius(
     let extent = gbuffer.depth.extent;
     let (w, h) = (extent.width, extent.height);
     let constants_inputs = gbuffer.inputs(0, *camera, None);
-    let fc = CpuFrame::new(&Settings { radius, ..Settings::default() }, extent, &constants_inputs, false)?;
+    let fc =
+        CpuFrame::new(&Settings { radius, ..Settings::default() }, extent, &constants_inputs, FrameSequence::FIRST)?;
     let surface = g.surface_mask(&fc);
     let start = std::time::Instant::now();
     let label = format!("radius {radius}");

@@ -3,6 +3,7 @@
 
 use ash::vk;
 use glam::{Vec3, Vec4Swizzles};
+use mssao::frame::FrameSequence;
 use mssao::harness::raster::{GBufferPass, GpuMesh};
 use mssao::harness::views::{self, View};
 use mssao::harness::Harness;
@@ -127,7 +128,7 @@ pub fn temporal_study(
             &Settings { radius, ..Settings::default() },
             extent,
             &gbuffer.inputs(0, camera, None),
-            false,
+            FrameSequence::FIRST,
         )?;
         let label = format!("path frame {t}");
         let request = crate::TraceRequest {

@@ -4,7 +4,7 @@
 
 use ash::vk;
 use glam::Mat4;
-use mssao::frame::FrameConstants;
+use mssao::frame::{FrameConstants, FrameSequence};
 use mssao::harness::peers::{self, Peer, PeerFrame, PeerSsao, PeerTimes};
 use mssao::harness::raster::{
     self, vulkan_projection, Composite, GBufferPass, GpuMesh, Light, LitPass, DEPTH_FORMAT, NORMAL_FORMAT,
@@ -399,7 +399,7 @@ impl Renderer {
             (false, _) => (targets.unoccluded.view, OutputValue::Accessibility),
             (true, AoMethod::Mssao) => (self.module.record(cmd, &inputs)?.view, OutputValue::Accessibility),
             (true, AoMethod::Peer(peer)) => {
-                let constants = FrameConstants::new(&self.settings, extent, &inputs, false)?;
+                let constants = FrameConstants::new(&self.settings, extent, &inputs, FrameSequence::FIRST)?;
                 let (depth_access, normal_access) = targets.gbuffer.input_state();
                 let frame = PeerFrame {
                     frame_index: slot_index,

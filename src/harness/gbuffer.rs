@@ -3,6 +3,7 @@
 //! back in the reference's representation.
 
 use super::{Harness, ValidationMessage};
+use crate::frame::FrameSequence;
 use crate::gpu::{GpuImage, ImageAccess};
 use crate::reference::CpuFrame;
 use crate::reference::{f16_to_f32, f32_to_f16, ChainLevel, GBuffer, LevelValue};
@@ -222,7 +223,7 @@ impl TestEngine {
     /// The frame `module` runs with `camera` and no history, as the CPU reference follows it.
     pub fn constants(&self, module: &Mssao, camera: Camera) -> Result<CpuFrame> {
         let inputs = self.inputs(0, camera, None);
-        CpuFrame::new(module.settings(), module.extent(), &inputs, false)
+        CpuFrame::new(module.settings(), module.extent(), &inputs, FrameSequence::FIRST)
     }
 
     /// Records one frame, submits it and waits.

@@ -107,7 +107,7 @@ pub fn cpu_frame(settings: &crate::Settings, camera: Camera, w: u32, h: u32, nor
         camera,
         previous_camera: None,
     };
-    CpuFrame::new(settings, ash::vk::Extent2D { width: w, height: h }, &inputs, false)
+    CpuFrame::new(settings, ash::vk::Extent2D { width: w, height: h }, &inputs, crate::frame::FrameSequence::FIRST)
 }
 
 /// Frame constants for ray generation only (the eye_position mapping depends on the

@@ -147,7 +147,7 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     let r = projected_radius(fc, d, level.scale);
     let inner = 0.5 * projected_radius(fc, d, level.scale / 2);
     let mut acc = [0.0; 2];
-    for [ox, oy] in grid_offsets(fc, [p[0] & 1, p[1] & 1]) {
+    for [ox, oy] in grid_offsets(fc, grid_parity(fc, p)) {
         let inside = if solid_angle(fc) {
             let o2 = (ox * ox + oy * oy) as f32;
             o2 > inner * inner && o2 <= r * r
@@ -162,7 +162,14 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     [ao, if fc.variant.interleave { 4.0 * count } else { count }]
 }
 
-/// The grid offsets a coarse texel of `parity` (its coordinates' lowest bits) samples before
+/// The parity of a coarse texel `p` in the interleaved grid: its coordinates' lowest bits,
+/// flipped by the frame's `grid_phase`.
+pub fn grid_parity(fc: &CpuFrame, p: [i32; 2]) -> [i32; 2] {
+    let phase = fc.constants.grid_phase as i32;
+    [(p[0] ^ phase) & 1, (p[1] ^ (phase >> 1)) & 1]
+}
+
+/// The grid offsets a coarse texel of `parity` (see [`grid_parity`]) samples before
 /// its radius masks them: every odd offset within `r_max`, or with interleaving the quarter its
 /// parity takes (the grid's offsets from -full dealt out in turn to the two parities, per axis).
 pub fn grid_offsets(fc: &CpuFrame, parity: [i32; 2]) -> Vec<[i32; 2]> {
@@ -197,8 +204,10 @@ pub fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], 
     let r = projected_radius(fc, d, 1);
     let disk = &poisson_disk()[..fc.variant.finest_samples as usize];
     let texels = std::f32::consts::PI * r * r / disk.len() as f32;
+    let [c, s] = fc.constants.sample_rotation;
     let mut acc = [0.0; 2];
-    for offset in disk {
+    for k in disk {
+        let offset = if fc.variant.temporal { Vec2::new(c * k.x - s * k.y, s * k.x + c * k.y) } else { *k };
         let q = [(p[0] as f32 + 0.5 + offset.x * r).floor() as i32, (p[1] as f32 + 0.5 + offset.y * r).floor() as i32];
         if q != p {
             samples.add(q, texels, &mut acc);

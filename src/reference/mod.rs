@@ -12,13 +12,13 @@ mod encoding;
 mod temporal;
 mod upsample;
 
-pub use ao::{ao_grid, ao_poisson, blur, grid_offsets, poisson_disk, projected_radius, solid_angle_term};
+pub use ao::{ao_grid, ao_poisson, blur, grid_offsets, grid_parity, poisson_disk, projected_radius, solid_angle_term};
 pub use downsample::{downsample, downsample_first};
 pub use encoding::{decode_normal, encode_normal, f16_round, f16_to_f32, f32_to_f16, safe_normal};
 pub use temporal::{history_ao, history_depth, pack_history, temporal_blend};
 pub use upsample::{combine, final_occlusion, upsample_coarser};
 
-use crate::frame::{FrameConstants, FrameInputs};
+use crate::frame::{FrameConstants, FrameInputs, FrameSequence};
 use crate::passes::{NormalEncoding, ShaderVariant};
 pub use crate::settings::level_extents;
 use crate::settings::Settings;
@@ -41,10 +41,10 @@ impl CpuFrame {
         settings: &Settings,
         extent: ash::vk::Extent2D,
         inputs: &FrameInputs,
-        history_valid: bool,
+        sequence: FrameSequence,
     ) -> crate::Result<Self> {
         Ok(Self {
-            constants: FrameConstants::new(settings, extent, inputs, history_valid)?,
+            constants: FrameConstants::new(settings, extent, inputs, sequence)?,
             variant: ShaderVariant::new(settings, inputs.normal.map(|n| n.format)),
         })
     }
