@@ -573,7 +573,7 @@ fn report_json(harness: &Harness, studies: &[SceneStudy], dominance: &[serde_jso
                 "static_texels": t.static_texels, "disoccluded_texels": t.disoccluded_texels,
                 "rows": t.rows.iter().map(|r| json!({
                     "config": r.config, "flicker": r.flicker, "flicker_ratio": r.flicker_ratio,
-                    "static_error": r.static_error, "disocclusion_error": r.disocclusion_error,
+                    "static_error": r.static_error, "static_rmse": r.static_rmse, "disocclusion_error": r.disocclusion_error,
                 })).collect::<Vec<_>>(),
             }))),
         );
@@ -678,16 +678,17 @@ fn print_temporal(report: &temporal::TemporalReport) {
         report.ground_truth_raw_flicker
     );
     println!(
-        "{:<26} {:>12} {:>12} {:>14} {:>16}",
-        "filter", "RMS change", "vs truth's", "static |err|", "uncovered |err|"
+        "{:<42} {:>12} {:>12} {:>14} {:>12} {:>16}",
+        "filter", "RMS change", "vs truth's", "static |err|", "static RMSE", "uncovered |err|"
     );
     for r in &report.rows {
         println!(
-            "{:<26} {:>12.5} {:>12} {:>14.4} {:>16.4}",
+            "{:<42} {:>12.5} {:>12} {:>14.4} {:>12.4} {:>16.4}",
             r.config,
             r.flicker,
             or_dash(r.flicker_ratio, 3),
             r.static_error,
+            r.static_rmse,
             r.disocclusion_error
         );
     }

@@ -22,6 +22,8 @@ pub struct TemporalRow {
     pub disocclusion_error: f64,
     /// Mean |AO - ground truth| on texels visible in both frames.
     pub static_error: f64,
+    /// RMS of AO - ground truth on texels visible in both frames.
+    pub static_rmse: f64,
 }
 
 /// The study's set-up and results.
@@ -94,12 +96,16 @@ pub fn temporal_study(
 ) -> Result<TemporalReport, Box<dyn std::error::Error>> {
     let device = &harness.device;
     let (w, h) = (extent.width, extent.height);
-    let filters = [("temporal on (weight 0.6)", Settings::default().temporal_weight), ("temporal off", None)];
+    let on = Settings { radius, output: OutputValue::Occlusion, ..Settings::default() };
+    let filters = [
+        ("temporal on (weight 0.6)", on),
+        ("temporal on, rotated samples", Settings { rotate_samples: true, ..on }),
+        ("temporal on, rotated samples, interleaved", Settings { rotate_samples: true, interleave: true, ..on }),
+        ("temporal off", Settings { temporal_weight: None, ..on }),
+    ];
     let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
     let mut modules = Vec::new();
-    for (_, weight) in filters {
-        let settings =
-            Settings { radius, temporal_weight: weight, output: OutputValue::Occlusion, ..Settings::default() };
+    for (_, settings) in filters {
         modules.push(Mssao::new(&ctx, &mssao::harness::raster::module_config(extent, settings))?);
     }
     let gpu_mesh = GpuMesh::new(harness, &view.mesh)?;
@@ -156,7 +162,7 @@ pub fn temporal_study(
 
     // Per filter: (squared change, static error, disocclusion error) summed. The ground truth's
     // squared change holds its noise: E[(dT + e_t - e_t-1)^2] = dT^2 + s_t^2 + s_t-1^2.
-    let mut sums = vec![[0.0f64; 3]; filters.len()];
+    let mut sums = vec![[0.0f64; 4]; filters.len()];
     let (mut truth_change2, mut truth_noise2, mut statics, mut disoccluded) = (0.0f64, 0.0f64, 0usize, 0usize);
     for pair in path.windows(2) {
         let (previous, frame) = (&pair[0], &pair[1]);
@@ -176,6 +182,7 @@ pub fn temporal_study(
                         for (s, (out, prev)) in sums.iter_mut().zip(frame.outputs.iter().zip(&previous.outputs)) {
                             s[0] += f64::from(out[i] - prev[q]).powi(2);
                             s[1] += f64::from((out[i] - frame.truth[i]).abs());
+                            s[3] += f64::from(out[i] - frame.truth[i]).powi(2);
                         }
                     }
                     None => {
@@ -200,6 +207,7 @@ pub fn temporal_study(
             flicker_ratio: truth_flicker.map(|t| per(s[0], statics).sqrt() / t),
             disocclusion_error: per(s[2], disoccluded),
             static_error: per(s[1], statics),
+            static_rmse: per(s[3], statics).sqrt(),
         })
         .collect();
     Ok(TemporalReport {
