@@ -41,6 +41,9 @@ struct Args {
     /// Interleaved sampling at the coarse levels (`Settings::interleave`).
     #[arg(long)]
     interleave: bool,
+    /// Finest samples instead of the preset's (0 to 32).
+    #[arg(long)]
+    finest_samples: Option<u32>,
     /// Cases, comma separated: courtyard, half-sky, far, small-radius, large-radius.
     #[arg(long, default_value = "courtyard,half-sky,far,small-radius,large-radius", value_delimiter = ',')]
     cases: Vec<String>,
@@ -138,6 +141,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             settings.temporal_weight = None;
         }
         settings.interleave |= args.interleave;
+        settings.finest_samples = args.finest_samples.unwrap_or(settings.finest_samples);
         let (w, h) = (size.width, size.height);
         let camera = synthetic::camera(case.eye, case.target, w as f32 / h as f32, 0.1, 200.0);
         let gbuffer = synthetic::raycast(&case.prims, &camera, w, h, 1.0);

@@ -89,8 +89,10 @@ pub struct Settings {
     pub normal_exponent: f32,
     /// Offset of the normal weight `((n.n_i + 1 + o) / (2 + o))^t_n` that keeps it above 0.
     pub normal_offset: f32,
-    /// Samples of the finest level's Poisson disk, 1 to 32 (published: 16). The finest pass
-    /// costs about in proportion.
+    /// Samples of the finest level's Poisson disk, 0 to 32 (published: 16). The finest pass
+    /// costs about in proportion. With 0 the full-resolution level only upsamples the coarser
+    /// levels (at least 2 of them), leaving contact occlusion within a texel of level 1 to
+    /// level 1.
     pub finest_samples: u32,
     /// 3x3 bilateral blur of each coarse level's AO.
     pub blur: bool,
@@ -212,11 +214,11 @@ impl Settings {
         check("radius", self.radius, self.radius > 0.0, "a finite radius > 0 scene units")?;
         check("r_max", self.r_max, (1.0..=8.0).contains(&self.r_max), "1 to 8 texels")?;
         check("depth_threshold", self.depth_threshold, self.depth_threshold >= 0.0, ">= 0")?;
-        if !(1..=32).contains(&self.finest_samples) {
+        if self.finest_samples > 32 || (self.finest_samples == 0 && self.levels == Levels::Fixed(1)) {
             return Err(Error::InvalidSetting {
                 name: "finest_samples",
                 value: self.finest_samples.to_string(),
-                expected: "1 to 32",
+                expected: "0 to 32, and at least 1 with a single level",
             });
         }
         if self.interleave && !self.blur {

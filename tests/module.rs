@@ -309,10 +309,12 @@ fn changing_settings_respecialises_the_passes() {
     let gpu = engine.read_output(&module).unwrap();
     let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
     assert!(diff <= 1e-3, "after set_settings the output differs from the reference by {diff}");
-    assert!(matches!(
-        module.set_settings(Settings { finest_samples: 0, ..changed }),
-        Err(Error::InvalidSetting { .. })
-    ));
+    for refused in [
+        Settings { finest_samples: 33, ..changed },
+        Settings { finest_samples: 0, levels: Levels::Fixed(1), ..changed },
+    ] {
+        assert!(matches!(module.set_settings(refused), Err(Error::InvalidSetting { .. })), "{refused:?}");
+    }
     common::finish(engine, module);
 }
 

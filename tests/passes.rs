@@ -107,7 +107,8 @@ fn every_pass_matches_the_cpu_reference() {
 }
 
 #[test]
-fn eight_and_thirty_two_finest_samples_match_the_cpu_reference() {
+fn zero_eight_and_thirty_two_finest_samples_match_the_cpu_reference() {
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, with_samples(0));
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, with_samples(8));
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, with_samples(32));
 }

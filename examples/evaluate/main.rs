@@ -86,6 +86,10 @@ struct Args {
     /// Small size, few rays, few configurations: for the test suite.
     #[arg(long)]
     quick: bool,
+    /// Only the MSSAO configurations whose label contains one of these, comma separated (the
+    /// peers all run).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
 }
 
 /// The evaluation's camera: 60 degrees vertical, standard depth between `planes`.
@@ -241,6 +245,23 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             ..Settings::preset(preset, radius)
         };
         out.push((format!("preset {name}"), settings));
+    }
+    // Interleaved sampling of the coarse grid (Settings::interleave), and cheaper finest disks.
+    let interleaved = Settings { interleave: true, ..base };
+    out.push(("levels 5, interleaved".into(), interleaved));
+    for (levels, r_max, finest_samples) in [
+        (5, 5.0, 8),
+        (6, 5.0, 8),
+        (5, 8.0, 8),
+        (5, 5.0, 4),
+        (4, 5.0, 4),
+        (4, 3.0, 4),
+        (5, 8.0, 4),
+        (5, 5.0, 0),
+        (5, 8.0, 0),
+    ] {
+        let settings = Settings { levels: Levels::Fixed(levels), r_max, finest_samples, ..interleaved };
+        out.push((format!("levels {levels}, r_max {r_max}, {finest_samples} finest samples, interleaved"), settings));
     }
     // The solid-angle estimator (Settings::estimator) beside the published one.
     let solid_angle = Settings { estimator: Estimator::SolidAngle, ..base };
@@ -761,7 +782,10 @@ fn evaluate_radius(
     }
 
     let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
-    let configs = configurations(radius, args.quick);
+    let mut configs = configurations(radius, args.quick);
+    if !args.only.is_empty() {
+        configs.retain(|(label, _)| args.only.iter().any(|part| label.contains(part.as_str())));
+    }
     let mut modules = Vec::new();
     for (_, settings) in &configs {
         modules.push(Mssao::new(&ctx, &mssao::harness::raster::module_config(extent, *settings))?);
