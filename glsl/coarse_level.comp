@@ -24,6 +24,7 @@ shared float tile_depth[MAX_SIDE * MAX_SIDE];
 shared uint tile_normal[SAMPLE_NORMALS ? MAX_SIDE * MAX_SIDE : 1]; // packed, as in the chain
 shared vec3 ring_normal[SAMPLE_NORMALS ? 1 : RING * RING];
 shared vec2 ring_ao[RING * RING];    // raw AO, sample count
+shared uint tile_has_surface;        // whether any texel of the tile itself is not sky
 ivec2 tile_origin; // texel at tile_depth[0]
 int tile_side;
 int tile_origin_to_ring; // the apron: ring texel (0, 0) is tile texel (apron, apron)
@@ -58,6 +59,8 @@ void main() {
     tile_origin_to_ring = apron;
     tile_origin = group_origin - 1 - apron;
     ivec2 ring_origin = group_origin - 1;
+    if (local == 0) tile_has_surface = 0u;
+    barrier();
     // Tile texels and ring texels are walked in linear order, not as 2D strides: a 2D stride
     // leaves most SIMD lanes idle on its last row and column, and llvmpipe runs them anyway.
     for (int k = local; k < tile_side * tile_side; k += GROUP_SIZE * GROUP_SIZE) {
@@ -68,12 +71,22 @@ void main() {
         tile_depth[k] = uintBitsToFloat(g.x);
         if (SAMPLE_NORMALS) tile_normal[k] = g.y;
         ivec2 r = ivec2(tx, ty) - apron;
+        ivec2 own = r - 1;
+        if (g.x != 0u && all(greaterThanEqual(own, ivec2(0))) && all(lessThan(own, ivec2(GROUP_SIZE)))) {
+            atomicOr(tile_has_surface, 1u);
+        }
         if (!SAMPLE_NORMALS && all(greaterThanEqual(r, ivec2(0))) && all(lessThan(r, ivec2(RING)))) {
             ring_normal[r.y * RING + r.x] = decode_normal(g.y);
         }
     }
     if (pc.coarser == 1u) load_coarser_tile(group_origin);
     barrier();
+    ivec2 p = group_origin + l;
+    // A tile of sky stores what its texels would (0) and skips its samples, blur and upsample.
+    if (tile_has_surface == 0u) {
+        if (all(lessThan(p, extent))) imageStore(level_ao, p, vec4(0.0));
+        return;
+    }
 
     // Raw AO of the tile and its one-texel ring (the blur's footprint).
     for (int k = local; k < RING * RING; k += GROUP_SIZE * GROUP_SIZE) {
@@ -83,7 +96,6 @@ void main() {
     }
     barrier();
 
-    ivec2 p = group_origin + l;
     if (any(greaterThanEqual(p, extent))) return;
     float d = level_depth(p);
     if (d == 0.0) {

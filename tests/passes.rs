@@ -53,6 +53,20 @@ fn compare_all_passes(depth_format: vk::Format, normal_format: vk::Format, norma
         let inputs = engine.inputs(0, camera, None);
         let fc = CpuFrame::new(&settings, module.extent(), &inputs, FrameSequence::FIRST).unwrap();
         let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
+        if name.contains("open sky") {
+            // The coarse pass's early exit for tiles of sky is exercised: level 1 has a 16x16
+            // tile (the pass's workgroup) of sky only.
+            let level1 = &cpu.chain[0];
+            let sky_tile = |(tx, ty): (u32, u32)| {
+                (ty * 16..((ty + 1) * 16).min(level1.height)).all(|y| {
+                    (tx * 16..((tx + 1) * 16).min(level1.width))
+                        .all(|x| level1.depth[(y * level1.width + x) as usize] == 0.0)
+                })
+            };
+            let tiles =
+                (0..level1.height.div_ceil(16)).flat_map(|ty| (0..level1.width.div_ceil(16)).map(move |tx| (tx, ty)));
+            assert!(tiles.filter(|&t| sky_tile(t)).count() > 0, "{name}: no tile of sky at level 1");
+        }
 
         for level in 1..levels as usize {
             let gpu = engine.read_chain(&module, level).unwrap();

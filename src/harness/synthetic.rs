@@ -213,6 +213,15 @@ pub fn named_scenes() -> Vec<NamedScene> {
             Vec3::new(0.0, 0.5, 0.0),
         ),
         ("height field with sky", height_field, Vec3::new(5.0, 4.0, 6.0), Vec3::new(0.0, 0.0, -2.0)),
+        (
+            "block on a slab under open sky",
+            vec![
+                Prim::Cuboid { min: Vec3::new(-3.0, -0.2, -3.0), max: Vec3::new(3.0, 0.0, 3.0) },
+                Prim::Cuboid { min: Vec3::new(-0.5, 0.0, -0.5), max: Vec3::new(0.5, 0.8, 0.5) },
+            ],
+            Vec3::new(0.0, 0.6, 4.0),
+            Vec3::new(0.0, 1.6, 0.0),
+        ),
     ]
 }
 
