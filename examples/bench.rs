@@ -1,8 +1,8 @@
 //! Times every pass of the module on the current device, with the floor pass in the same run,
 //! over cases that differ in what they require: the closed courtyard (every texel a surface, the
 //! radius reaching far), the courtyard without its walls (about half the image sky), the
-//! courtyard seen from four times as far (most texels need one or two levels), and the
-//! courtyard at a quarter and four times the radius. Each case also counts, on the CPU
+//! courtyard seen from four times as far (most texels need one or two levels), that with a
+//! quarter of the radius, and the courtyard at a quarter and four times the radius. Each case also counts, on the CPU
 //! reference, the AO samples that fall within each texel's radius at every level (the work the
 //! scene requires) beside the samples the passes' loops walk (the work done).
 //!
@@ -44,8 +44,13 @@ struct Args {
     /// Finest samples instead of the preset's (0 to 32).
     #[arg(long)]
     finest_samples: Option<u32>,
-    /// Cases, comma separated: courtyard, half-sky, far, small-radius, large-radius.
-    #[arg(long, default_value = "courtyard,half-sky,far,small-radius,large-radius", value_delimiter = ',')]
+    /// Cases, comma separated: courtyard, half-sky, far, far-small-radius, small-radius,
+    /// large-radius.
+    #[arg(
+        long,
+        default_value = "courtyard,half-sky,far,far-small-radius,small-radius,large-radius",
+        value_delimiter = ','
+    )]
     cases: Vec<String>,
 }
 
@@ -69,14 +74,28 @@ fn case(name: &str) -> Result<Case, String> {
         // horizon.
         "half-sky" => Case { name: "half-sky", prims: [&prims[..1], &prims[5..]].concat(), eye, target, radius: 1.0 },
         "far" => Case { name: "far", prims: prims.clone(), eye: target + 4.0 * (eye - target), target, radius: 1.0 },
-        other => return Err(format!("unknown case {other} (courtyard, half-sky, far, small-radius or large-radius)")),
+        // Far and small: the coarsest level's texels are wider than the radius everywhere.
+        "far-small-radius" => Case {
+            name: "far-small-radius",
+            prims: prims.clone(),
+            eye: target + 4.0 * (eye - target),
+            target,
+            radius: 0.25,
+        },
+        other => {
+            return Err(format!(
+                "unknown case {other} (courtyard, half-sky, far, far-small-radius, small-radius or large-radius)"
+            ))
+        }
     })
 }
 
 /// AO samples per full-resolution pixel: (within each texel's radius, walked by the loops), summed
 /// over the levels, from the CPU reference's counts on `gbuffer`. They differ by the samples
 /// outside the image, the blur ring's texels and the finest disk's samples on the pixel itself.
-fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &Settings) -> (f64, f64) {
+/// Also the coarse levels at which some texel's radius reaches its nearest sample (a level
+/// where none does could go undispatched).
+fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &Settings) -> (f64, f64, u32) {
     let pixels = f64::from(gbuffer.width * gbuffer.height);
     let depth: Vec<f32> = gbuffer.depth.iter().map(|&z| fc.constants.eye_depth(z)).collect();
     let mut required = 0.0f64;
@@ -86,12 +105,14 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
     }
     walked += pixels * f64::from(settings.finest_samples);
     let mut level = None::<ChainLevel>;
+    let mut used_levels = 1;
     for _ in 1..levels {
         let next = match &level {
             None => reference::downsample_first(fc, gbuffer),
             Some(finer) => reference::downsample(fc, finer),
         };
         let mut level_walked = 0.0f64;
+        let mut reaches = false;
         for y in 0..next.height as i32 {
             for x in 0..next.width as i32 {
                 let i = (y as u32 * next.width + x as u32) as usize;
@@ -101,6 +122,7 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
                     // The loops walk the texel's grid offsets up to its radius, as
                     // glsl/level_ao.glsl bounds them.
                     let r = reference::projected_radius(fc, d, next.scale);
+                    reaches |= r >= 1.0;
                     let walks = |o: i32| o.abs() as f32 <= r.floor();
                     let offsets = reference::grid_offsets(fc, reference::grid_parity(fc, [x, y]));
                     level_walked += offsets.iter().filter(|o| walks(o[0]) && walks(o[1])).count() as f64;
@@ -110,9 +132,10 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
         // Each 16x16 tile also evaluates its one-texel blur ring: 18 x 18 texels per tile.
         let tiles = f64::from(next.width.div_ceil(16) * next.height.div_ceil(16));
         walked += level_walked * tiles * 18.0 * 18.0 / f64::from(next.width * next.height);
+        used_levels += u32::from(reaches);
         level = Some(next);
     }
-    (required / pixels, walked / pixels)
+    (required / pixels, walked / pixels, used_levels)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -176,10 +199,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         let passes: BTreeMap<String, f64> = pass_ms.into_iter().map(|(k, v)| (k, median(v))).collect();
         let bytes_per_pixel = module.memory_bytes() as f64 / (w as f64 * h as f64);
         let fc = engine.constants(&module, camera)?;
-        let (required, walked) = samples_per_pixel(&fc, &engine.gbuffer, module.levels().count, &settings);
+        let (required, walked, used_levels) = samples_per_pixel(&fc, &engine.gbuffer, module.levels().count, &settings);
         let sky = engine.gbuffer.surface_mask(&fc).iter().filter(|&&s| !s).count() as f64 / f64::from(w * h);
         println!(
-            "{w}x{h} {}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px; sky {:.0}%, AO samples per pixel within the radius {required:.1}, walked {walked:.1}",
+            "{w}x{h} {}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px; sky {:.0}%, AO samples per pixel within the radius {required:.1}, walked {walked:.1}; levels some texel reaches a sample at: {used_levels}",
             case.name,
             total / floor_median,
             module.levels().count,
@@ -191,6 +214,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         results.push(json!({
             "case": case.name, "radius": case.radius, "sky_fraction": sky,
             "samples_within_radius_per_pixel": required, "samples_walked_per_pixel": walked,
+            "levels_reaching_a_sample": used_levels,
             "width": w, "height": h, "floor_ms": floor_median, "total_ms": total,
             "ratio_to_floor": total / floor_median, "passes": passes, "submit_to_fence_ms": wall,
             "bytes_per_pixel": bytes_per_pixel, "levels": module.levels().count,
