@@ -47,6 +47,10 @@ layout(constant_id = 3) const bool TEMPORAL = true;
 layout(constant_id = 4) const int ESTIMATOR = 0; // 0 published, 1 solid angle (Settings::estimator)
 const int ESTIMATOR_PUBLISHED = 0;
 layout(constant_id = 6) const bool INTERLEAVE = false; // 2x2 interleaved coarse grid (Settings::interleave)
+// t_z and t_n when both are integers (0 to 64), else -1: the bilateral weights are then products
+// instead of exp2 and log2, which llvmpipe evaluates as long polynomials.
+layout(constant_id = 7) const int DEPTH_POWER = -1;
+layout(constant_id = 8) const int NORMAL_POWER = -1;
 
 // Cap of the scaled depth difference in the bilateral weight (twin: src/reference/upsample.rs).
 const float MAX_DEPTH_DIFFERENCE = 1e30;
@@ -137,14 +141,29 @@ vec3 decode_normal(uint bits) {
 // One texel of the downsampled G-buffer chain: eye depth bits (0 = sky) and the packed normal.
 uvec2 encode_gbuffer(float d, vec3 n) { return uvec2(floatBitsToUint(d), encode_normal(n)); }
 
+// x^e for an exponent 0 <= e <= 127 fixed at pipeline creation, by square and multiply: the
+// tests on e fold away when the pipeline is specialised (twin: integer_power in src/reference/).
+float integer_power(float x, int e) {
+    float result = 1.0;
+    for (int bit = 0; bit < 7; ++bit) {
+        if (((e >> bit) & 1) != 0) result *= x;
+        x *= x;
+    }
+    return result;
+}
+
 // The bilateral weight between a pixel (depth d, normal n) and a neighbour (dk, nk):
-// (1 / (1 + s |dk - d|))^t_z * ((n.nk + 1 + o) / (2 + o))^t_n, as one exp2 of two log2s. The
-// scaled difference is capped so that its log2 stays finite: t_z = 0 then gives 0 * finite,
-// a weight of 1, as the power does, instead of 0 * Inf = NaN.
+// (1 / (1 + s |dk - d|))^t_z * ((n.nk + 1 + o) / (2 + o))^t_n: products for integer exponents,
+// otherwise one exp2 of two log2s. The scaled difference is capped so that its log2 stays
+// finite: t_z = 0 then gives 0 * finite, a weight of 1, as the power does, instead of
+// 0 * Inf = NaN.
 float bilateral_weight(float d, vec3 n, float dk, vec3 nk) {
-    float log_wz = -frame.depth_exponent * log2(1.0 + min(frame.depth_difference_scale * abs(dk - d), MAX_DEPTH_DIFFERENCE));
-    float log_wn = frame.normal_exponent * log2((dot(n, nk) + 1.0 + frame.normal_offset) / (2.0 + frame.normal_offset));
-    return exp2(log_wz + log_wn);
+    float depth_term = 1.0 + min(frame.depth_difference_scale * abs(dk - d), MAX_DEPTH_DIFFERENCE);
+    float normal_term = (dot(n, nk) + 1.0 + frame.normal_offset) / (2.0 + frame.normal_offset);
+    if (DEPTH_POWER >= 0 && NORMAL_POWER >= 0) {
+        return integer_power(1.0 / depth_term, DEPTH_POWER) * integer_power(normal_term, NORMAL_POWER);
+    }
+    return exp2(-frame.depth_exponent * log2(depth_term) + frame.normal_exponent * log2(normal_term));
 }
 
 // The contribution of an occluder at offset v from a surface point with normal n:

@@ -171,6 +171,37 @@ fn the_interleaved_parities_partition_the_grid() {
 }
 
 #[test]
+fn fractional_bilateral_exponents_match_the_cpu_reference() {
+    let fractional = Settings { depth_exponent: 15.5, normal_exponent: 7.25, ..settings() };
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, fractional);
+}
+
+/// The bilateral weight's two forms, independently of the reference: integer exponents take
+/// products, others exp2 and log2; exponents 1e-3 apart give the same output on the GPU (a
+/// wrong power in the products, shared by the twin, would not).
+#[test]
+fn integer_and_fractional_bilateral_exponents_agree() {
+    let camera =
+        scene::camera(glam::Vec3::new(1.0, 2.5, 5.0), glam::Vec3::new(0.0, 0.5, 0.0), W as f32 / H as f32, 0.1, 100.0);
+    let prims = named_scenes().remove(4).1; // height field with sky
+    let mut engine = common::engine(scene::raycast(&prims, &camera, W, H, 1.0));
+    let mut outputs = Vec::new();
+    for (depth_exponent, normal_exponent) in [(16.0, 8.0), (16.001, 8.001), (3.0, 5.0), (3.001, 4.999)] {
+        let mut module = engine.module(Settings { depth_exponent, normal_exponent, ..settings() }).unwrap();
+        engine.frame(&mut module, 0, camera, None).unwrap();
+        outputs.push(engine.read_output(&module).unwrap());
+        module.destroy();
+    }
+    for (pair, exponents) in outputs.chunks(2).zip(["16, 8", "3, 5"]) {
+        let (d, i) = max_diff(pair[0].iter().copied(), pair[1].iter().copied());
+        assert!(d <= 1e-3, "t_z, t_n = {exponents}: products and exp2/log2 differ by {d} at texel {i}");
+    }
+    let (d, _) = max_diff(outputs[0].iter().copied(), outputs[2].iter().copied());
+    assert!(d > 1e-2, "the exponents do not change the output ({d})");
+    common::assert_no_messages(engine.finish());
+}
+
+#[test]
 fn normals_reconstructed_from_depth_match_the_cpu_reference() {
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, settings());
 }

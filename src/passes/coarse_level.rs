@@ -19,6 +19,12 @@ pub static PASS: Pass = Pass {
         Reads(LevelAo(Coarser)),
         Writes(LevelAo(This)),
     ],
-    specialization: &[Constant::Blur, Constant::Estimator, Constant::Interleave],
+    specialization: &[
+        Constant::Blur,
+        Constant::Estimator,
+        Constant::Interleave,
+        Constant::DepthPower,
+        Constant::NormalPower,
+    ],
     timing: "level",
 };

@@ -23,6 +23,13 @@ pub static PASS: Pass = Pass {
         Writes(CurrentHistory),
         Writes(Output),
     ],
-    specialization: &[Constant::FinestSamples, Constant::NormalEncoding, Constant::Temporal, Constant::Estimator],
+    specialization: &[
+        Constant::FinestSamples,
+        Constant::NormalEncoding,
+        Constant::Temporal,
+        Constant::Estimator,
+        Constant::DepthPower,
+        Constant::NormalPower,
+    ],
     timing: "finest",
 };

@@ -146,6 +146,10 @@ pub enum Constant {
     FirstLevel = 5,
     /// `INTERLEAVE`: 2x2 interleaved sampling of the coarse grid.
     Interleave = 6,
+    /// `DEPTH_POWER`: t_z when both bilateral exponents are integers, else -1.
+    DepthPower = 7,
+    /// `NORMAL_POWER`: t_n when both bilateral exponents are integers, else -1.
+    NormalPower = 8,
 }
 
 /// How the shaders decode the engine's normals (`NORMAL_ENCODING`).
@@ -182,10 +186,19 @@ pub struct ShaderVariant {
     pub blur: bool,
     /// [`Settings::interleave`].
     pub interleave: bool,
+    /// t_z and t_n ([`Settings::depth_exponent`], [`Settings::normal_exponent`]) when both are
+    /// integers: the bilateral weights are then products.
+    pub bilateral_powers: Option<[u32; 2]>,
     /// Whether the temporal filter runs ([`Settings::temporal_weight`] is set).
     pub temporal: bool,
     /// [`Settings::estimator`].
     pub estimator: Estimator,
+}
+
+/// Both bilateral exponents, when both are integers (validated to lie in [0, 64]).
+fn bilateral_powers(settings: &Settings) -> Option<[u32; 2]> {
+    let integer = |e: f32| (e.fract() == 0.0).then_some(e as u32);
+    Some([integer(settings.depth_exponent)?, integer(settings.normal_exponent)?])
 }
 
 impl ShaderVariant {
@@ -196,6 +209,7 @@ impl ShaderVariant {
             normal_encoding: NormalEncoding::of(normal_format),
             blur: settings.blur,
             interleave: settings.interleave,
+            bilateral_powers: bilateral_powers(settings),
             temporal: settings.temporal_weight.is_some(),
             estimator: settings.estimator,
         }
@@ -236,6 +250,9 @@ impl Pass {
             Constant::NormalEncoding => variant.normal_encoding as u32,
             Constant::Blur => u32::from(variant.blur),
             Constant::Interleave => u32::from(variant.interleave),
+            // -1 as the shader's int.
+            Constant::DepthPower => variant.bilateral_powers.map_or(u32::MAX, |p| p[0]),
+            Constant::NormalPower => variant.bilateral_powers.map_or(u32::MAX, |p| p[1]),
             Constant::Temporal => u32::from(variant.temporal),
             Constant::Estimator => variant.estimator as u32,
             Constant::FirstLevel => u32::from(self.runs_at == RunsAt::FirstCoarseLevel),

@@ -11,10 +11,24 @@ const MAX_DEPTH_DIFFERENCE: f32 = 1e30;
 /// The bilateral weight between a texel (d, n) and a neighbour (dk, nk).
 pub fn bilateral_weight(fc: &CpuFrame, d: f32, n: Vec3, dk: f32, nk: Vec3) -> f32 {
     let c = &fc.constants;
-    let wz =
-        (1.0 / (1.0 + (c.depth_difference_scale * (dk - d).abs()).min(MAX_DEPTH_DIFFERENCE))).powf(c.depth_exponent);
-    let wn = ((n.dot(nk) + 1.0 + c.normal_offset) / (2.0 + c.normal_offset)).powf(c.normal_exponent);
-    wz * wn
+    let depth_term = 1.0 + (c.depth_difference_scale * (dk - d).abs()).min(MAX_DEPTH_DIFFERENCE);
+    let normal_term = (n.dot(nk) + 1.0 + c.normal_offset) / (2.0 + c.normal_offset);
+    match fc.variant.bilateral_powers {
+        Some([tz, tn]) => integer_power(1.0 / depth_term, tz) * integer_power(normal_term, tn),
+        None => (1.0 / depth_term).powf(c.depth_exponent) * normal_term.powf(c.normal_exponent),
+    }
+}
+
+/// x^e by square and multiply, in the shader's order (twin of `integer_power`).
+pub fn integer_power(mut x: f32, e: u32) -> f32 {
+    let mut result = 1.0;
+    for bit in 0..7 {
+        if (e >> bit) & 1 != 0 {
+            result *= x;
+        }
+        x *= x;
+    }
+    result
 }
 
 /// Bilateral upsample at texel `p` of the level below `coarse`: the weighted mean of the 4
