@@ -32,7 +32,7 @@ struct Args {
     /// Sizes, WxH (or N for N x N), comma separated; each side 1 to 16384.
     #[arg(long, default_value = "1024x1024,1920x1080", value_delimiter = ',')]
     sizes: Vec<String>,
-    /// low, medium or high.
+    /// low, medium, high, or published (the defaults: the paper's parameters).
     #[arg(long, default_value = "medium")]
     preset: String,
     /// Turn the temporal filter off.
@@ -154,12 +154,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     // Every size is checked before the first one is timed.
     let sizes = args.sizes.iter().map(|s| cli::parse_size("--sizes", s)).collect::<Result<Vec<_>, _>>()?;
-    let preset: Preset = args.preset.parse()?;
+    // `published`: Settings::default(), the paper's parameters.
+    let preset: Option<Preset> = if args.preset == "published" {
+        None
+    } else {
+        Some(args.preset.parse().map_err(|_| format!("--preset {}: low, medium, high or published", args.preset))?)
+    };
     let cases = args.cases.iter().map(|c| case(c)).collect::<Result<Vec<_>, _>>()?;
     let mut device_name = String::new();
     let mut results = Vec::new();
     for (size, case) in sizes.iter().flat_map(|s| cases.iter().map(move |c| (s, c))) {
-        let mut settings = Settings { timestamps: true, ..Settings::preset(preset, case.radius) };
+        let chosen = preset
+            .map_or(Settings { radius: case.radius, ..Settings::default() }, |p| Settings::preset(p, case.radius));
+        let mut settings = Settings { timestamps: true, ..chosen };
         if args.no_temporal {
             settings.temporal_weight = None;
         }

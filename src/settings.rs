@@ -145,22 +145,22 @@ impl Default for Settings {
     }
 }
 
-/// Quality presets: each is [`Settings::default`] with fewer or more levels and samples, chosen
-/// from the measured Pareto front of `examples/evaluate` (built-in atrium and Crytek Sponza at
-/// 1024x1024 on lavapipe; the README has the table). RMSE below is against ray-traced ground
-/// truth (atrium / Crytek), time relative to the defaults.
+/// Quality presets: each is [`Settings::default`] with other levels, samples and sampling,
+/// chosen from the measured Pareto front of `examples/evaluate` (the built-in atrium, Crytek
+/// and Dabrovic Sponza at 1024x1024 on lavapipe; the README has the table). RMSE below is
+/// against ray-traced ground truth (atrium / Crytek / Dabrovic), single frames.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Preset {
-    /// 4 levels, `r_max` 3, 8 finest samples: about 0.8x the defaults' time, RMSE 0.068 / 0.149
-    /// (the defaults: 0.063 / 0.140).
+    /// 5 levels, `r_max` 5, interleaved, no finest samples (the full-resolution level only
+    /// upsamples): RMSE 0.067 / 0.141 / 0.084, below Blizzard with 8 samples (0.079 / 0.146 /
+    /// 0.085) at about its time. Without the finest level the published estimator also loses
+    /// part of its over-occlusion on the Sponzas.
     Low,
-    /// 5 levels, `r_max` 5, 8 finest samples: the published parameters except half the finest
-    /// samples, which measured as accurate (within 0.0007 RMSE on both scenes) at 0.9-1.0x the
-    /// time.
+    /// 5 levels, `r_max` 5, interleaved, 4 finest samples: 0.064 / 0.139 / 0.086, within 0.001
+    /// of the published parameters (0.063 / 0.140 / 0.085) at about 0.7x their time.
     Medium,
-    /// 6 levels, `r_max` 5, 16 finest samples: the most accurate configuration measured (within
-    /// noise of 5 levels on the atrium, 0.0002 better on Crytek), about 1.05x the time. A larger
-    /// `r_max` measured no better and 1.2x slower.
+    /// 6 levels, `r_max` 5, 16 finest samples, the whole grid: the most accurate configuration
+    /// measured (0.062 / 0.140 / 0.084).
     High,
 }
 
@@ -184,12 +184,12 @@ impl std::str::FromStr for Preset {
 impl Settings {
     /// The settings of a preset for a scene whose radius of influence is `radius` units.
     pub fn preset(preset: Preset, radius: f32) -> Self {
-        let (levels, r_max, finest_samples) = match preset {
-            Preset::Low => (4, 3.0, 8),
-            Preset::Medium => (5, 5.0, 8),
-            Preset::High => (6, 5.0, 16),
+        let (levels, finest_samples, interleave) = match preset {
+            Preset::Low => (5, 0, true),
+            Preset::Medium => (5, 4, true),
+            Preset::High => (6, 16, false),
         };
-        Self { levels: Levels::Fixed(levels), r_max, finest_samples, radius, ..Self::default() }
+        Self { levels: Levels::Fixed(levels), finest_samples, interleave, radius, ..Self::default() }
     }
 
     /// Checks every field against its documented range.

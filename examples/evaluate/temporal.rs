@@ -9,7 +9,7 @@ use mssao::harness::views::{self, View};
 use mssao::harness::Harness;
 use mssao::reference::CpuFrame;
 use mssao::reference::GBuffer;
-use mssao::{Camera, DeviceContext, ImageAccess, Mssao, OutputValue, Settings};
+use mssao::{Camera, DeviceContext, ImageAccess, Mssao, OutputValue, Preset, Settings};
 
 /// What the path study measured for one setting of the filter.
 pub struct TemporalRow {
@@ -96,12 +96,13 @@ pub fn temporal_study(
 ) -> Result<TemporalReport, Box<dyn std::error::Error>> {
     let device = &harness.device;
     let (w, h) = (extent.width, extent.height);
-    let on = Settings { radius, output: OutputValue::Occlusion, ..Settings::default() };
+    // The Medium preset: 4 finest samples and an interleaved grid, where rotating them has
+    // samples to add.
+    let on = Settings { output: OutputValue::Occlusion, ..Settings::preset(Preset::Medium, radius) };
     let filters = [
-        ("temporal on (weight 0.6)", on),
-        ("temporal on, rotated samples", Settings { rotate_samples: true, ..on }),
-        ("temporal on, rotated samples, interleaved", Settings { rotate_samples: true, interleave: true, ..on }),
-        ("temporal off", Settings { temporal_weight: None, ..on }),
+        ("Medium, temporal on (weight 0.6)", on),
+        ("Medium, temporal on, rotated samples", Settings { rotate_samples: true, ..on }),
+        ("Medium, temporal off", Settings { temporal_weight: None, ..on }),
     ];
     let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
     let mut modules = Vec::new();
