@@ -17,9 +17,9 @@ layout(set = 0, binding = 4, rgba16f) uniform writeonly image2D level_ao;
 
 const int RING = GROUP_SIZE + 2;                // the tile and its blur ring
 const int MAX_SIDE = RING + 2 * 8;              // and the apron for r_max <= 8
-// The solid-angle estimator needs every sample's normal, the published one only the ring's:
+// The solid-angle estimator needs every sample's normal, the others only the ring's:
 // the arrays are sized by the specialisation constant so that either fits in 16 KiB.
-const bool SAMPLE_NORMALS = ESTIMATOR != ESTIMATOR_PUBLISHED;
+const bool SAMPLE_NORMALS = ESTIMATOR == ESTIMATOR_SOLID_ANGLE;
 shared float tile_depth[MAX_SIDE * MAX_SIDE];
 shared uint tile_normal[SAMPLE_NORMALS ? MAX_SIDE * MAX_SIDE : 1]; // packed, as in the chain
 shared vec3 ring_normal[SAMPLE_NORMALS ? 1 : RING * RING];

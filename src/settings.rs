@@ -51,6 +51,14 @@ pub enum Estimator {
     /// integrates the ring of screen radii the next finer level does not reach, so the levels
     /// add up instead of being combined by a heuristic.
     SolidAngle,
+    /// The definition integrated over the horizon: per azimuth quadrant of the tangent plane,
+    /// a sample at elevation alpha above the horizon of the nearer samples hides the band up
+    /// to sin^2(alpha) at its falloff (the cosine-weighted measure of elevations being
+    /// d(sin^2 alpha)), as HBAO accumulates it; each level covers the ring of screen radii its
+    /// finer level does not, with the horizon below the ring read from its own inner samples,
+    /// and the levels add. A sample counts only by how far it raises the horizon, so gently
+    /// curved surfaces are not counted at full cosine.
+    Horizon,
 }
 
 /// What the output image holds.

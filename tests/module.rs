@@ -350,8 +350,8 @@ fn corner_closed_form(k: f32) -> f32 {
 }
 
 /// Floor texels of an open plane, an inner corner and a step against the definition's value,
-/// for both estimators: the solid-angle one must follow the definition within the stated
-/// bounds; the published one is reported beside it.
+/// for the three estimators: the solid-angle and horizon ones must follow the definition
+/// within the stated bounds; the published one is reported beside them.
 #[test]
 fn the_solid_angle_estimator_follows_the_definition_on_a_plane_a_corner_and_a_step() {
     let (w, h) = (128, 96);
@@ -395,7 +395,7 @@ fn the_solid_angle_estimator_follows_the_definition_on_a_plane_a_corner_and_a_st
         let to_world = cam.view.inverse();
         let floor_normal = glam::Mat3::from_mat4(cam.view) * Vec3::Y;
         let mut report = Vec::new();
-        for estimator in [mssao::Estimator::Published, mssao::Estimator::SolidAngle] {
+        for estimator in [mssao::Estimator::Published, mssao::Estimator::SolidAngle, mssao::Estimator::Horizon] {
             let settings = Settings { estimator, radius: d_max, ..occlusion_settings() };
             let mut module = engine.module(settings).unwrap();
             engine.frame(&mut module, 0, *cam, None).unwrap();
@@ -436,6 +436,19 @@ fn the_solid_angle_estimator_follows_the_definition_on_a_plane_a_corner_and_a_st
             _ => 0.35 * mean_truth,
         };
         assert!(error < bound && bias.abs() < bound, "{name}: mean |error| {error}, bias {bias}, bound {bound}");
+        // The horizon estimator: the open plane exactly; the corner within 35% (measured
+        // +24%: each octant takes the highest horizon of its samples, while the wall's varies
+        // across the octant); the step within 25% (measured bias +2%, mean |error| 16%).
+        let (_, error, bias, mean_truth, _) = report[2];
+        let bound = match *name {
+            "open plane" => 1e-3,
+            "inner corner" => 0.35 * mean_truth,
+            _ => 0.25 * mean_truth,
+        };
+        assert!(
+            error < bound && bias.abs() < bound,
+            "{name}, horizon: mean |error| {error}, bias {bias}, bound {bound}"
+        );
     }
     common::assert_no_messages(engine.finish());
 }

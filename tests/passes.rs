@@ -202,6 +202,19 @@ fn integer_and_fractional_bilateral_exponents_agree() {
 }
 
 #[test]
+fn the_horizon_estimator_matches_the_cpu_reference_with_given_and_reconstructed_normals() {
+    let horizon = Settings { estimator: mssao::Estimator::Horizon, ..settings() };
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, horizon);
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, horizon);
+    compare_all_passes(
+        vk::Format::D32_SFLOAT,
+        vk::Format::R16G16B16A16_SFLOAT,
+        true,
+        Settings { finest_samples: 8, ..horizon },
+    );
+}
+
+#[test]
 fn normals_reconstructed_from_depth_match_the_cpu_reference() {
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, settings());
 }

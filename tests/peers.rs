@@ -123,6 +123,8 @@ fn peer_budgets_out_of_range_are_refused() {
 /// estimator (the mean of rho cos over screen-space neighbours) counts every neighbour of a
 /// gently curved surface at its full cosine, however little of the hemisphere it hides; the
 /// solid-angle estimator weighs each by the solid angle its patch subtends; the horizon
+/// estimator counts each by how far it raises its octant's horizon (measured 10-16% low: the
+/// max of rho u in each level's ring takes the falloff at the ring's outer part); the horizon
 /// methods integrate the hidden solid angle but their falloff and bias lose the gentle rise.
 /// Measured on the CPU references against the closed form, at the centre of the image.
 #[test]
@@ -146,7 +148,11 @@ fn on_a_concave_sphere_interior_the_solid_angle_estimator_meets_the_closed_form(
             mean(&texels)
         };
         let mut measured = Vec::new();
-        for (name, estimator) in [("published", Estimator::Published), ("solid angle", Estimator::SolidAngle)] {
+        for (name, estimator) in [
+            ("published", Estimator::Published),
+            ("solid angle", Estimator::SolidAngle),
+            ("horizon", Estimator::Horizon),
+        ] {
             for levels in [1, 5] {
                 let fc = scene::cpu_frame(&settings(estimator), camera, w, h, false).unwrap();
                 let ao = mssao::reference::run_frame(&fc, &g, levels, &[]).output;
@@ -163,6 +169,11 @@ fn on_a_concave_sphere_interior_the_solid_angle_estimator_meets_the_closed_form(
         assert!(
             (solid_angle - closed_form).abs() <= 0.3 * closed_form,
             "R = {radius_over_dmax}: solid angle {solid_angle} not within 30% of {closed_form}"
+        );
+        let horizon = value("MSSAO horizon, 5 level(s)");
+        assert!(
+            (horizon - closed_form).abs() <= 0.3 * closed_form,
+            "R = {radius_over_dmax}: horizon {horizon} not within 30% of {closed_form}"
         );
         assert!(value("MSSAO published, 5 level(s)") > 1.5 * closed_form, "R = {radius_over_dmax}: {measured:?}");
         for peer in ["HBAO", "GTAO"] {

@@ -53,6 +53,7 @@ fn scripted_run_resizes_toggles_every_key_and_is_clean_under_validation() {
         "key P: preset High",
         "key P: preset Low",
         "key X: estimator SolidAngle",
+        "key X: estimator Horizon",
         "key X: estimator Published",
         "key M: Blizzard (16 samples)",
         "timing: Blizzard (16 samples) ",

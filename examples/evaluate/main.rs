@@ -268,6 +268,11 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     out.push(("solid angle, levels 5".into(), solid_angle));
     out.push(("solid angle, levels 5, 8 finest samples".into(), Settings { finest_samples: 8, ..solid_angle }));
     out.push(("solid angle, levels 6".into(), Settings { levels: Levels::Fixed(6), ..solid_angle }));
+    // The horizon estimator beside them (levels 5 with 8 finest samples is the Medium preset).
+    let horizon = Settings { estimator: Estimator::Horizon, ..base };
+    out.push(("horizon, levels 5".into(), horizon));
+    out.push(("horizon, levels 5, 8 finest samples (Medium)".into(), Settings { finest_samples: 8, ..horizon }));
+    out.push(("horizon, levels 6".into(), Settings { levels: Levels::Fixed(6), ..horizon }));
     out
 }
 

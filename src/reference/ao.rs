@@ -38,6 +38,91 @@ pub fn solid_angle(fc: &CpuFrame) -> bool {
     fc.variant.estimator == crate::Estimator::SolidAngle
 }
 
+/// Whether the frame uses the horizon estimator (`ESTIMATOR`).
+pub fn horizon(fc: &CpuFrame) -> bool {
+    fc.variant.estimator == crate::Estimator::Horizon
+}
+
+/// Whether the frame uses the published estimator, whose levels combine by the paper's
+/// heuristic rather than adding.
+pub fn published(fc: &CpuFrame) -> bool {
+    fc.variant.estimator == crate::Estimator::Published
+}
+
+/// Azimuth sectors of the horizon estimator (`HORIZON_SECTORS` in `glsl/level_ao.glsl`).
+pub const HORIZON_SECTORS: usize = 8;
+
+/// A receiver's horizons per azimuth sector of its tangent plane (twin of `Horizon` in
+/// `glsl/level_ao.glsl`, where the estimator is derived): over the level's ring the max of
+/// rho(t) u and of u (u = sin^2 of the elevation above the tangent plane), inside the ring the
+/// max of u, and whether a ring sample landed in the level.
+#[derive(Clone, Copy, Debug)]
+pub struct Horizon {
+    e1: Vec3,
+    e2: Vec3,
+    occlusion: [f32; HORIZON_SECTORS],
+    top: [f32; HORIZON_SECTORS],
+    inner: [f32; HORIZON_SECTORS],
+    seen: [f32; HORIZON_SECTORS],
+}
+
+impl Horizon {
+    /// Empty horizons, with the tangent frame of `horizon_start` (Duff et al. 2017).
+    pub fn new(n: Vec3) -> Self {
+        let s = if n.z >= 0.0 { 1.0 } else { -1.0 };
+        let a = -1.0 / (s + n.z);
+        let b = n.x * n.y * a;
+        Self {
+            e1: Vec3::new(1.0 + s * n.x * n.x * a, s * b, -s * n.x),
+            e2: Vec3::new(b, s + n.y * n.y * a, -n.y),
+            occlusion: [0.0; HORIZON_SECTORS],
+            top: [0.0; HORIZON_SECTORS],
+            inner: [0.0; HORIZON_SECTORS],
+            seen: [0.0; HORIZON_SECTORS],
+        }
+    }
+
+    /// The sector of a tangent-plane direction (a, b) (twin of `horizon_sector`): the octant,
+    /// from the signs of a and b and whether |a| > |b|.
+    fn sector(a: f32, b: f32) -> usize {
+        let quadrant = usize::from(a < 0.0) + 2 * usize::from(b < 0.0);
+        quadrant + 4 * usize::from(a.abs() < b.abs())
+    }
+
+    /// Adds the sample at offset `v` (twin of `horizon_sample`): `surface` false for sky,
+    /// `ring` false for a sample inside the ring.
+    pub fn add(&mut self, fc: &CpuFrame, n: Vec3, v: Vec3, surface: bool, ring: bool) {
+        let dist2 = v.dot(v).max(1e-30);
+        let elevation = n.dot(v).max(0.0);
+        let radius = fc.constants.radius;
+        let falloff = (1.0 - dist2 / (radius * radius)).max(0.0);
+        let u = if surface && falloff > 0.0 { elevation * elevation / dist2 } else { 0.0 };
+        let k = Self::sector(v.dot(self.e1), v.dot(self.e2));
+        if ring {
+            self.occlusion[k] = self.occlusion[k].max(falloff * u);
+            self.top[k] = self.top[k].max(u);
+            self.seen[k] = 1.0;
+        } else {
+            self.inner[k] = self.inner[k].max(u);
+        }
+    }
+
+    /// The level's AO (twin of `horizon_result`): per sector S max(0, 1 - U_in / U), the mean
+    /// over the sectors a ring sample landed in.
+    pub fn result(&self) -> f32 {
+        let (mut visible, mut sectors) = (0.0, 0.0);
+        for k in 0..HORIZON_SECTORS {
+            visible += self.occlusion[k] * (1.0 - self.inner[k] / self.top[k].max(1e-30)).max(0.0);
+            sectors += self.seen[k];
+        }
+        if sectors > 0.0 {
+            visible / sectors
+        } else {
+            0.0
+        }
+    }
+}
+
 /// `MIN_VIEW_COSINE` of `glsl/level_ao.glsl`.
 const MIN_VIEW_COSINE: f32 = 0.1;
 
@@ -88,14 +173,20 @@ struct Samples<'a, D: Fn([i32; 2]) -> f32, N: Fn([i32; 2], f32) -> Vec3> {
 }
 
 impl<D: Fn([i32; 2]) -> f32, N: Fn([i32; 2], f32) -> Vec3> Samples<'_, D, N> {
-    /// Adds the sample at texel `q`, standing for `texels` texels, to (sum, count) unless it
-    /// lies outside the level.
-    fn add(&self, q: [i32; 2], texels: f32, acc: &mut [f32; 2]) {
+    /// Adds the sample at texel `q`, standing for `texels` texels, to (sum, count) and, for
+    /// the horizon estimator, to `h`, unless it lies outside the level.
+    fn add(&self, q: [i32; 2], texels: f32, ring: bool, acc: &mut [f32; 2], h: &mut Horizon) {
         if q[0] < 0 || q[1] < 0 || q[0] >= self.extent[0] || q[1] >= self.extent[1] {
             return;
         }
         let dq = (self.depth_at)(q);
         acc[1] += 1.0;
+        if horizon(self.fc) {
+            // A sky sample is placed at the receiver's depth, only to find its sector.
+            let at = self.fc.constants.eye_position(q, self.scale, if dq != 0.0 { dq } else { -self.pos.z });
+            h.add(self.fc, self.n, at - self.pos, dq != 0.0, ring);
+            return;
+        }
         if dq == 0.0 {
             return;
         }
@@ -130,7 +221,8 @@ fn level_result(fc: &CpuFrame, acc: [f32; 2], expected: f32) -> [f32; 2] {
 }
 
 /// (AO, sample count) at a coarse level's texel: the dense grid of odd offsets (published: a
-/// square within the radius; solid angle: the ring beyond half the finer level's radius).
+/// square within the radius; solid angle: the ring beyond half the finer level's radius;
+/// horizon: that ring, and the disc inside it for the inner horizon).
 pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
     if d == 0.0 {
         return [0.0; 2];
@@ -147,16 +239,22 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     let r = projected_radius(fc, d, level.scale);
     let inner = 0.5 * projected_radius(fc, d, level.scale / 2);
     let mut acc = [0.0; 2];
+    let mut h = Horizon::new(n);
     for [ox, oy] in grid_offsets(fc, grid_parity(fc, p)) {
-        let inside = if solid_angle(fc) {
-            let o2 = (ox * ox + oy * oy) as f32;
-            o2 > inner * inner && o2 <= r * r
-        } else {
+        let o2 = (ox * ox + oy * oy) as f32;
+        let inside = if published(fc) {
             ox.abs() as f32 <= r && oy.abs() as f32 <= r
+        } else if horizon(fc) {
+            o2 <= r * r
+        } else {
+            o2 > inner * inner && o2 <= r * r
         };
         if inside {
-            samples.add([p[0] + ox, p[1] + oy], 4.0, &mut acc);
+            samples.add([p[0] + ox, p[1] + oy], 4.0, o2 > inner * inner, &mut acc, &mut h);
         }
+    }
+    if horizon(fc) {
+        return [h.result(), acc[1]];
     }
     let [ao, count] = level_result(fc, acc, std::f32::consts::PI * (r * r - inner * inner) / 4.0);
     [ao, if fc.variant.interleave { 4.0 * count } else { count }]
@@ -206,12 +304,16 @@ pub fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], 
     let texels = std::f32::consts::PI * r * r / disk.len() as f32;
     let [c, s] = fc.constants.sample_rotation;
     let mut acc = [0.0; 2];
+    let mut h = Horizon::new(n);
     for k in disk {
         let offset = if fc.variant.temporal { Vec2::new(c * k.x - s * k.y, s * k.x + c * k.y) } else { *k };
         let q = [(p[0] as f32 + 0.5 + offset.x * r).floor() as i32, (p[1] as f32 + 0.5 + offset.y * r).floor() as i32];
         if q != p {
-            samples.add(q, texels, &mut acc);
+            samples.add(q, texels, true, &mut acc, &mut h);
         }
+    }
+    if horizon(fc) {
+        return [h.result(), acc[1]];
     }
     level_result(fc, acc, disk.len() as f32)
 }

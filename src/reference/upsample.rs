@@ -69,9 +69,9 @@ pub fn upsample_coarser(
 
 /// Carries the coarser levels' result up with this level's AO and sample count (twin of
 /// `combine`): published (max, sum, count) in, (max, average, count) out; solid angle
-/// (total, total, 1) in and out, the levels adding.
+/// and horizon (total, total, 1) in and out, the levels adding.
 pub fn combine(fc: &CpuFrame, coarser: [f32; 3], ao: f32, count: f32) -> [f32; 3] {
-    if super::ao::solid_angle(fc) {
+    if !super::ao::published(fc) {
         let total = coarser[0] + ao;
         return [total, total, 1.0];
     }
@@ -83,7 +83,7 @@ pub fn combine(fc: &CpuFrame, coarser: [f32; 3], ao: f32, count: f32) -> [f32; 3
 
 /// The occlusion from the combined levels (twin of `final_occlusion`).
 pub fn final_occlusion(fc: &CpuFrame, combined: [f32; 3]) -> f32 {
-    if super::ao::solid_angle(fc) {
+    if !super::ao::published(fc) {
         combined[0].min(1.0)
     } else {
         1.0 - (1.0 - combined[0]) * (1.0 - combined[1])
