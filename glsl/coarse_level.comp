@@ -17,12 +17,8 @@ layout(set = 0, binding = 4, rgba16f) uniform writeonly image2D level_ao;
 
 const int RING = GROUP_SIZE + 2;                // the tile and its blur ring
 const int MAX_SIDE = RING + 2 * 8;              // and the apron for r_max <= 8
-// The solid-angle estimator needs every sample's normal, the others only the ring's:
-// the arrays are sized by the specialisation constant so that either fits in 16 KiB.
-const bool SAMPLE_NORMALS = ESTIMATOR == ESTIMATOR_SOLID_ANGLE;
 shared float tile_depth[MAX_SIDE * MAX_SIDE];
-shared uint tile_normal[SAMPLE_NORMALS ? MAX_SIDE * MAX_SIDE : 1]; // packed, as in the chain
-shared vec3 ring_normal[SAMPLE_NORMALS ? 1 : RING * RING];
+shared vec3 ring_normal[RING * RING]; // the receivers' normals: the samples need only depths
 shared vec2 ring_ao[RING * RING];    // raw AO, sample count
 shared uint tile_has_surface;        // whether any texel of the tile itself is not sky
 ivec2 tile_origin; // texel at tile_depth[0]
@@ -34,16 +30,8 @@ float level_depth(ivec2 q) {
     return tile_depth[t.y * tile_side + t.x];
 }
 
-vec3 level_normal(ivec2 q, float dq) {
-    ivec2 t = q - tile_origin;
-    return decode_normal(tile_normal[t.y * tile_side + t.x]);
-}
-
 // The normal of ring texel r (the tile and its one-texel ring, from the ring's origin).
-vec3 ring_normal_at(ivec2 r) {
-    if (SAMPLE_NORMALS) return decode_normal(tile_normal[(r.y + tile_origin_to_ring) * tile_side + r.x + tile_origin_to_ring]);
-    return ring_normal[r.y * RING + r.x];
-}
+vec3 ring_normal_at(ivec2 r) { return ring_normal[r.y * RING + r.x]; }
 
 #include "level_ao.glsl"
 #include "coarse_tile.glsl"
@@ -69,13 +57,12 @@ void main() {
         ivec2 q = clamp(tile_origin + ivec2(tx, ty), ivec2(0), extent - 1);
         uvec2 g = imageLoad(chain, q).xy;
         tile_depth[k] = uintBitsToFloat(g.x);
-        if (SAMPLE_NORMALS) tile_normal[k] = g.y;
         ivec2 r = ivec2(tx, ty) - apron;
         ivec2 own = r - 1;
         if (g.x != 0u && all(greaterThanEqual(own, ivec2(0))) && all(lessThan(own, ivec2(GROUP_SIZE)))) {
             atomicOr(tile_has_surface, 1u);
         }
-        if (!SAMPLE_NORMALS && all(greaterThanEqual(r, ivec2(0))) && all(lessThan(r, ivec2(RING)))) {
+        if (all(greaterThanEqual(r, ivec2(0))) && all(lessThan(r, ivec2(RING)))) {
             ring_normal[r.y * RING + r.x] = decode_normal(g.y);
         }
     }

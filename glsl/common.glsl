@@ -44,10 +44,9 @@ layout(constant_id = 0) const int FINEST_SAMPLES = 16;
 layout(constant_id = 1) const int NORMAL_ENCODING = 0; // 0 signed, 1 unorm (* 2 - 1), 2 from depth
 layout(constant_id = 2) const bool BLUR = true;
 layout(constant_id = 3) const bool TEMPORAL = true;
-layout(constant_id = 4) const int ESTIMATOR = 0; // 0 published, 1 solid angle, 2 horizon (Settings::estimator)
+layout(constant_id = 4) const int ESTIMATOR = 0; // 0 published, 1 horizon (Settings::estimator)
 const int ESTIMATOR_PUBLISHED = 0;
-const int ESTIMATOR_SOLID_ANGLE = 1;
-const int ESTIMATOR_HORIZON = 2;
+const int ESTIMATOR_HORIZON = 1;
 layout(constant_id = 6) const bool INTERLEAVE = false; // 2x2 interleaved coarse grid (Settings::interleave)
 // t_z and t_n when both are integers (0 to 64), else -1: the bilateral weights are then products
 // instead of exp2 and log2, which llvmpipe evaluates as long polynomials.

@@ -27,10 +27,10 @@ vec3 upsample_coarser(ivec2 p, float d, vec3 n) {
 }
 
 // Carries the coarser levels' result one level up with this level's AO and sample count.
-// Published: (max, sum, count) in, (max, average, count) out. Solid angle: each level
-// integrates its own ring of radii, so the levels add: (total, total, 1) in and out (stored
-// in the same (max, average, count) slots, which the upsample interpolates alike). Horizon
-// alike: each level's ring is already clipped by the horizon inside it (level_ao.glsl).
+// Published: (max, sum, count) in, (max, average, count) out. Horizon: each level integrates
+// its own ring of radii, already clipped by the horizon inside it (level_ao.glsl), so the
+// levels add: (total, total, 1) in and out (stored in the same (max, average, count) slots,
+// which the upsample interpolates alike).
 vec3 combine(vec3 coarser, float ao, float count) {
     if (ESTIMATOR != ESTIMATOR_PUBLISHED) {
         float total = coarser.x + ao;
@@ -43,7 +43,7 @@ vec3 combine(vec3 coarser, float ao, float count) {
 }
 
 // The occlusion of a pixel from its combined levels: the paper's 1 - (1 - max)(1 - average),
-// or the solid-angle or horizon total, at most the whole hemisphere.
+// or the horizon total, at most the whole hemisphere.
 float final_occlusion(vec3 combined) {
     if (ESTIMATOR != ESTIMATOR_PUBLISHED) return min(combined.x, 1.0);
     return 1.0 - (1.0 - combined.x) * (1.0 - combined.y);

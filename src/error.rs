@@ -36,7 +36,7 @@ pub enum Error {
     /// A setting outside its documented range.
     #[error("setting `{name}` = {value} is out of range: {expected}")]
     InvalidSetting {
-        /// The field of [`crate::Settings`] (or `preset`, a [`crate::Preset`] parsed by name).
+        /// The field of [`crate::Settings`] (or `preset`, a [`crate::Preset`] parsed by name; `estimator` parsed by name).
         name: &'static str,
         /// The value given, formatted.
         value: String,

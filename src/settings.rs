@@ -45,20 +45,31 @@ pub enum Estimator {
     /// neighbour at its full cosine however little of the hemisphere it hides, so it
     /// over-occludes curved and gently concave surfaces.
     Published,
-    /// The definition's integral over the surface seen on screen: each sample is the patch of
-    /// surface its texel shows, weighted by the projected solid angle that patch subtends from
-    /// the receiver (from the patch's depth and normal), with the falloff rho. Each level
-    /// integrates the ring of screen radii the next finer level does not reach, so the levels
-    /// add up instead of being combined by a heuristic.
-    SolidAngle,
-    /// The definition integrated over the horizon: per azimuth quadrant of the tangent plane,
-    /// a sample at elevation alpha above the horizon of the nearer samples hides the band up
-    /// to sin^2(alpha) at its falloff (the cosine-weighted measure of elevations being
+    /// The definition integrated over the horizon: per azimuth octant of the tangent plane, a
+    /// sample at elevation alpha above the horizon of the nearer samples hides the band up to
+    /// sin^2(alpha) at its falloff (the cosine-weighted measure of elevations being
     /// d(sin^2 alpha)), as HBAO accumulates it; each level covers the ring of screen radii its
     /// finer level does not, with the horizon below the ring read from its own inner samples,
     /// and the levels add. A sample counts only by how far it raises the horizon, so gently
     /// curved surfaces are not counted at full cosine.
     Horizon,
+}
+
+impl std::str::FromStr for Estimator {
+    type Err = crate::Error;
+
+    /// `published` or `horizon`, in any case.
+    fn from_str(name: &str) -> crate::Result<Self> {
+        [("published", Estimator::Published), ("horizon", Estimator::Horizon)]
+            .into_iter()
+            .find(|(n, _)| n.eq_ignore_ascii_case(name))
+            .map(|(_, estimator)| estimator)
+            .ok_or_else(|| crate::Error::InvalidSetting {
+                name: "estimator",
+                value: name.to_string(),
+                expected: "published or horizon",
+            })
+    }
 }
 
 /// What the output image holds.

@@ -350,10 +350,9 @@ fn corner_closed_form(k: f32) -> f32 {
 }
 
 /// Floor texels of an open plane, an inner corner and a step against the definition's value,
-/// for the three estimators: the solid-angle and horizon ones must follow the definition
-/// within the stated bounds; the published one is reported beside them.
+/// for both estimators, each within bounds around what it measured.
 #[test]
-fn the_solid_angle_estimator_follows_the_definition_on_a_plane_a_corner_and_a_step() {
+fn both_estimators_follow_the_definition_on_a_plane_a_corner_and_a_step() {
     let (w, h) = (128, 96);
     let aspect = w as f32 / h as f32;
     let d_max = 1.0;
@@ -395,7 +394,7 @@ fn the_solid_angle_estimator_follows_the_definition_on_a_plane_a_corner_and_a_st
         let to_world = cam.view.inverse();
         let floor_normal = glam::Mat3::from_mat4(cam.view) * Vec3::Y;
         let mut report = Vec::new();
-        for estimator in [mssao::Estimator::Published, mssao::Estimator::SolidAngle, mssao::Estimator::Horizon] {
+        for estimator in [mssao::Estimator::Published, mssao::Estimator::Horizon] {
             let settings = Settings { estimator, radius: d_max, ..occlusion_settings() };
             let mut module = engine.module(settings).unwrap();
             engine.frame(&mut module, 0, *cam, None).unwrap();
@@ -424,22 +423,25 @@ fn the_solid_angle_estimator_follows_the_definition_on_a_plane_a_corner_and_a_st
             report.push((estimator, err / n, bias / n, mean_truth / n, count));
         }
         eprintln!("{name}: (estimator, mean |error|, bias, mean truth, texels) {report:?}");
-        let (_, error, bias, mean_truth, count) = report[1];
+        let (_, error, bias, mean_truth, count) = report[0];
         assert!(count > 300, "{name}: only {count} floor texels scored");
-        // The open plane exactly. The corner within 15% of the definition's mean value (the
-        // samples' discretisation of a 1 / |v|^2 kernel). The step within 35%: its top, which
-        // the floor sees from behind, counts as a stand-in for a hidden near side although the
-        // step's face, counted too, is in view (measured: +29%).
+        // The published estimator: the open plane exactly (every sample in the receiver's
+        // tangent plane has n . v = 0; measured 3e-4, from the coarse levels' averaged
+        // depths); the corner within 30% (measured mean |error| 23%, bias +13%: each neighbour
+        // on the wall counts at its full cosine) and the step within 35% (measured 25%, +11%).
         let bound = match *name {
             "open plane" => 1e-3,
-            "inner corner" => 0.15 * mean_truth,
+            "inner corner" => 0.30 * mean_truth,
             _ => 0.35 * mean_truth,
         };
-        assert!(error < bound && bias.abs() < bound, "{name}: mean |error| {error}, bias {bias}, bound {bound}");
+        assert!(
+            error < bound && bias.abs() < bound,
+            "{name}, published: mean |error| {error}, bias {bias}, bound {bound}"
+        );
         // The horizon estimator: the open plane exactly; the corner within 35% (measured
         // +24%: each octant takes the highest horizon of its samples, while the wall's varies
         // across the octant); the step within 25% (measured bias +2%, mean |error| 16%).
-        let (_, error, bias, mean_truth, _) = report[2];
+        let (_, error, bias, mean_truth, _) = report[1];
         let bound = match *name {
             "open plane" => 1e-3,
             "inner corner" => 0.35 * mean_truth,

@@ -128,18 +128,11 @@ fn zero_eight_and_thirty_two_finest_samples_match_the_cpu_reference() {
 }
 
 #[test]
-fn the_solid_angle_estimator_matches_the_cpu_reference_with_given_and_reconstructed_normals() {
-    let solid_angle = Settings { estimator: mssao::Estimator::SolidAngle, ..settings() };
-    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, solid_angle);
-    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, solid_angle);
-}
-
-#[test]
 fn interleaved_coarse_sampling_matches_the_cpu_reference_for_both_estimators() {
     let interleaved = Settings { interleave: true, ..settings() };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, interleaved);
-    let solid_angle = Settings { estimator: mssao::Estimator::SolidAngle, ..interleaved };
-    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, solid_angle);
+    let horizon = Settings { estimator: mssao::Estimator::Horizon, ..interleaved };
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, horizon);
 }
 
 /// What the 3x3 blur reassembles: the four parities of a 2x2 block take disjoint quarters of
@@ -212,6 +205,15 @@ fn the_horizon_estimator_matches_the_cpu_reference_with_given_and_reconstructed_
         true,
         Settings { finest_samples: 8, ..horizon },
     );
+    // Inner discs of one and of twelve offsets, and the rows' disc bounds at other radii.
+    for r_max in [3.0, 8.0] {
+        compare_all_passes(
+            vk::Format::D32_SFLOAT,
+            vk::Format::R16G16B16A16_SFLOAT,
+            true,
+            Settings { r_max, ..horizon },
+        );
+    }
 }
 
 #[test]

@@ -121,14 +121,13 @@ fn peer_budgets_out_of_range_are_refused() {
 /// 2 int_0^c0 (1 - 4 R^2 c^2 / d_max^2) c dc with c0 = d_max / 2R, that is d_max^2 / (8 R^2)
 /// for 2R > d_max (a Monte Carlo integration of the definition agrees to 1%). The published
 /// estimator (the mean of rho cos over screen-space neighbours) counts every neighbour of a
-/// gently curved surface at its full cosine, however little of the hemisphere it hides; the
-/// solid-angle estimator weighs each by the solid angle its patch subtends; the horizon
-/// estimator counts each by how far it raises its octant's horizon (measured 10-16% low: the
+/// gently curved surface at its full cosine, however little of the hemisphere it hides (3x to
+/// 13x the closed form); the horizon estimator counts each by how far it raises its octant's horizon (measured 10-16% low: the
 /// max of rho u in each level's ring takes the falloff at the ring's outer part); the horizon
 /// methods integrate the hidden solid angle but their falloff and bias lose the gentle rise.
 /// Measured on the CPU references against the closed form, at the centre of the image.
 #[test]
-fn on_a_concave_sphere_interior_the_solid_angle_estimator_meets_the_closed_form() {
+fn on_a_concave_sphere_interior_the_horizon_estimator_meets_the_closed_form() {
     let (w, h) = (96, 96);
     for radius_over_dmax in [1.5f32, 3.0, 6.0] {
         let camera = scene::camera(Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.0, 0.01, 100.0);
@@ -148,11 +147,7 @@ fn on_a_concave_sphere_interior_the_solid_angle_estimator_meets_the_closed_form(
             mean(&texels)
         };
         let mut measured = Vec::new();
-        for (name, estimator) in [
-            ("published", Estimator::Published),
-            ("solid angle", Estimator::SolidAngle),
-            ("horizon", Estimator::Horizon),
-        ] {
+        for (name, estimator) in [("published", Estimator::Published), ("horizon", Estimator::Horizon)] {
             for levels in [1, 5] {
                 let fc = scene::cpu_frame(&settings(estimator), camera, w, h, false).unwrap();
                 let ao = mssao::reference::run_frame(&fc, &g, levels, &[]).output;
@@ -165,11 +160,6 @@ fn on_a_concave_sphere_interior_the_solid_angle_estimator_meets_the_closed_form(
         }
         eprintln!("R = {radius_over_dmax} d_max: closed form {closed_form:.4}, {measured:?}");
         let value = |name: &str| measured.iter().find(|(n, _)| n == name).unwrap().1;
-        let solid_angle = value("MSSAO solid angle, 5 level(s)");
-        assert!(
-            (solid_angle - closed_form).abs() <= 0.3 * closed_form,
-            "R = {radius_over_dmax}: solid angle {solid_angle} not within 30% of {closed_form}"
-        );
         let horizon = value("MSSAO horizon, 5 level(s)");
         assert!(
             (horizon - closed_form).abs() <= 0.3 * closed_form,

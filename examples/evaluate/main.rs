@@ -245,6 +245,8 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             ..Settings::preset(preset, radius)
         };
         out.push((format!("preset {name}"), settings));
+        // The horizon estimator with the preset's settings, whatever the preset holds.
+        out.push((format!("Horizon, preset {name}"), Settings { estimator: Estimator::Horizon, ..settings }));
     }
     // Interleaved sampling of the coarse grid (Settings::interleave), and cheaper finest disks.
     let interleaved = Settings { interleave: true, ..base };
@@ -263,16 +265,8 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         let settings = Settings { levels: Levels::Fixed(levels), r_max, finest_samples, ..interleaved };
         out.push((format!("levels {levels}, r_max {r_max}, {finest_samples} finest samples, interleaved"), settings));
     }
-    // The solid-angle estimator (Settings::estimator) beside the published one.
-    let solid_angle = Settings { estimator: Estimator::SolidAngle, ..base };
-    out.push(("solid angle, levels 5".into(), solid_angle));
-    out.push(("solid angle, levels 5, 8 finest samples".into(), Settings { finest_samples: 8, ..solid_angle }));
-    out.push(("solid angle, levels 6".into(), Settings { levels: Levels::Fixed(6), ..solid_angle }));
-    // The horizon estimator beside them (levels 5 with 8 finest samples is the Medium preset).
-    let horizon = Settings { estimator: Estimator::Horizon, ..base };
-    out.push(("horizon, levels 5".into(), horizon));
-    out.push(("horizon, levels 5, 8 finest samples (Medium)".into(), Settings { finest_samples: 8, ..horizon }));
-    out.push(("horizon, levels 6".into(), Settings { levels: Levels::Fixed(6), ..horizon }));
+    // The horizon estimator (Settings::estimator) beside the published default.
+    out.push(("horizon, levels 5".into(), Settings { estimator: Estimator::Horizon, ..base }));
     out
 }
 

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example viewer [-- --scene FILE --view NAME]`. Keys: WASD move, Q/E
 //! down/up, drag with the left mouse button to look, O AO on/off, V AO only, P next preset,
-//! X estimator (published, solid angle or horizon),
+//! X estimator (published or horizon),
 //! M next AO method (MSSAO, Blizzard 16, HBAO 8x6, GTAO 3x(2x3)), Esc quit. `--frames N
 //! --script` drives it with synthetic input and exits (the smoke test).
 
@@ -211,8 +211,7 @@ impl Running {
             }
             KeyCode::KeyX => {
                 self.estimator = match self.estimator {
-                    Estimator::Published => Estimator::SolidAngle,
-                    Estimator::SolidAngle => Estimator::Horizon,
+                    Estimator::Published => Estimator::Horizon,
                     Estimator::Horizon => Estimator::Published,
                 };
                 self.renderer.set_settings(self.settings())?;

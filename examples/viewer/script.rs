@@ -10,14 +10,13 @@ use winit::keyboard::KeyCode;
 /// more presets, and the AO method, pressed round all four methods back to MSSAO. Each method
 /// stays for three frames: its first frame's GPU times come back when that frame's slot is
 /// waited for again, two frames later (two frames in flight).
-const TOGGLES: [(KeyCode, u64); 13] = [
+const TOGGLES: [(KeyCode, u64); 12] = [
     (KeyCode::KeyO, 1),
     (KeyCode::KeyO, 1),
     (KeyCode::KeyV, 1),
     (KeyCode::KeyV, 1),
     (KeyCode::KeyP, 1),
     (KeyCode::KeyP, 1),
-    (KeyCode::KeyX, 1),
     (KeyCode::KeyX, 1),
     (KeyCode::KeyX, 1),
     (KeyCode::KeyM, 3),

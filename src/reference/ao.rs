@@ -33,11 +33,6 @@ pub fn projected_radius(fc: &CpuFrame, d: f32, scale: u32) -> f32 {
     fc.constants.max_radius_pixels.min(fc.constants.radius * pixels_per_unit)
 }
 
-/// Whether the frame uses the solid-angle estimator (`ESTIMATOR`).
-pub fn solid_angle(fc: &CpuFrame) -> bool {
-    fc.variant.estimator == crate::Estimator::SolidAngle
-}
-
 /// Whether the frame uses the horizon estimator (`ESTIMATOR`).
 pub fn horizon(fc: &CpuFrame) -> bool {
     fc.variant.estimator == crate::Estimator::Horizon
@@ -54,8 +49,8 @@ pub const HORIZON_SECTORS: usize = 8;
 
 /// A receiver's horizons per azimuth sector of its tangent plane (twin of `Horizon` in
 /// `glsl/level_ao.glsl`, where the estimator is derived): over the level's ring the max of
-/// rho(t) u and of u (u = sin^2 of the elevation above the tangent plane), inside the ring the
-/// max of u, and whether a ring sample landed in the level.
+/// rho(t) u (-1 while no ring sample landed in the sector) and of u (u = sin^2 of the elevation
+/// above the tangent plane), inside the ring the max of u.
 #[derive(Clone, Copy, Debug)]
 pub struct Horizon {
     e1: Vec3,
@@ -63,7 +58,6 @@ pub struct Horizon {
     occlusion: [f32; HORIZON_SECTORS],
     top: [f32; HORIZON_SECTORS],
     inner: [f32; HORIZON_SECTORS],
-    seen: [f32; HORIZON_SECTORS],
 }
 
 impl Horizon {
@@ -75,15 +69,14 @@ impl Horizon {
         Self {
             e1: Vec3::new(1.0 + s * n.x * n.x * a, s * b, -s * n.x),
             e2: Vec3::new(b, s + n.y * n.y * a, -n.y),
-            occlusion: [0.0; HORIZON_SECTORS],
+            occlusion: [-1.0; HORIZON_SECTORS],
             top: [0.0; HORIZON_SECTORS],
             inner: [0.0; HORIZON_SECTORS],
-            seen: [0.0; HORIZON_SECTORS],
         }
     }
 
-    /// The sector of a tangent-plane direction (a, b) (twin of `horizon_sector`): the octant,
-    /// from the signs of a and b and whether |a| > |b|.
+    /// The sector of a tangent-plane direction (a, b) (the octant index of `horizon_sample`):
+    /// the quadrant from the signs of a and b, plus 4 when |a| < |b|.
     fn sector(a: f32, b: f32) -> usize {
         let quadrant = usize::from(a < 0.0) + 2 * usize::from(b < 0.0);
         quadrant + 4 * usize::from(a.abs() < b.abs())
@@ -101,7 +94,6 @@ impl Horizon {
         if ring {
             self.occlusion[k] = self.occlusion[k].max(falloff * u);
             self.top[k] = self.top[k].max(u);
-            self.seen[k] = 1.0;
         } else {
             self.inner[k] = self.inner[k].max(u);
         }
@@ -112,8 +104,10 @@ impl Horizon {
     pub fn result(&self) -> f32 {
         let (mut visible, mut sectors) = (0.0, 0.0);
         for k in 0..HORIZON_SECTORS {
-            visible += self.occlusion[k] * (1.0 - self.inner[k] / self.top[k].max(1e-30)).max(0.0);
-            sectors += self.seen[k];
+            if self.occlusion[k] >= 0.0 {
+                visible += self.occlusion[k] * (1.0 - self.inner[k] / self.top[k].max(1e-30)).max(0.0);
+                sectors += 1.0;
+            }
         }
         if sectors > 0.0 {
             visible / sectors
@@ -123,59 +117,20 @@ impl Horizon {
     }
 }
 
-/// `MIN_VIEW_COSINE` of `glsl/level_ao.glsl`.
-const MIN_VIEW_COSINE: f32 = 0.1;
-
-/// The solid-angle estimator's term (twin of `solid_angle_term`): rho(|v|) (n . v^) / pi times
-/// the solid angle, from the receiver, of the patch `texels` texels show at `pq` (depth `dq`,
-/// normal `nq`), as a disc of that far-field solid angle seen face on, from either side.
-/// `texel_area` is one texel's area on the image plane at unit depth.
-#[allow(clippy::too_many_arguments)]
-pub fn solid_angle_term(
-    fc: &CpuFrame,
-    n: Vec3,
-    v: Vec3,
-    pq: Vec3,
-    dq: f32,
-    nq: Vec3,
-    texels: f32,
-    texel_area: f32,
-) -> f32 {
-    use std::f32::consts::PI;
-    let dist2 = v.dot(v).max(1e-30);
-    let inv_dist = 1.0 / dist2.sqrt();
-    let inv_ray = 1.0 / pq.dot(pq).sqrt();
-    let view_cosine = (nq.dot(pq).abs() * inv_ray).max(MIN_VIEW_COSINE);
-    let facing = n.dot(v).max(0.0) * inv_dist;
-    let patch_facing = nq.dot(v).abs() * inv_dist;
-    let patch_area = texels * texel_area * dq * dq * (dq * inv_ray) / view_cosine;
-    let far_field = patch_area * patch_facing / dist2;
-    let solid_angle = 2.0 * PI * (1.0 - 1.0 / (1.0 + far_field / PI).sqrt());
-    falloff(fc, dist2) * facing * solid_angle / PI
-}
-
-/// The image-plane area (at unit depth) of one texel of a level of `scale`.
-fn texel_area(fc: &CpuFrame, scale: u32) -> f32 {
-    let s = scale as f32;
-    let c = &fc.constants;
-    (2.0 * s * c.inv_width / c.proj_00 * 2.0 * s * c.inv_height / c.proj_11).abs()
-}
-
-/// A level's samples: where to read depth and normal, and the level's geometry.
-struct Samples<'a, D: Fn([i32; 2]) -> f32, N: Fn([i32; 2], f32) -> Vec3> {
+/// A level's samples: where to read depth, and the level's geometry.
+struct Samples<'a, D: Fn([i32; 2]) -> f32> {
     fc: &'a CpuFrame,
     depth_at: D,
-    normal_at: N,
     extent: [i32; 2],
     scale: u32,
     pos: Vec3,
     n: Vec3,
 }
 
-impl<D: Fn([i32; 2]) -> f32, N: Fn([i32; 2], f32) -> Vec3> Samples<'_, D, N> {
-    /// Adds the sample at texel `q`, standing for `texels` texels, to (sum, count) and, for
-    /// the horizon estimator, to `h`, unless it lies outside the level.
-    fn add(&self, q: [i32; 2], texels: f32, ring: bool, acc: &mut [f32; 2], h: &mut Horizon) {
+impl<D: Fn([i32; 2]) -> f32> Samples<'_, D> {
+    /// Adds the sample at texel `q` to (sum, count) and, for the horizon estimator, to `h`,
+    /// unless it lies outside the level.
+    fn add(&self, q: [i32; 2], ring: bool, acc: &mut [f32; 2], h: &mut Horizon) {
         if q[0] < 0 || q[1] < 0 || q[0] >= self.extent[0] || q[1] >= self.extent[1] {
             return;
         }
@@ -185,19 +140,10 @@ impl<D: Fn([i32; 2]) -> f32, N: Fn([i32; 2], f32) -> Vec3> Samples<'_, D, N> {
             // A sky sample is placed at the receiver's depth, only to find its sector.
             let at = self.fc.constants.eye_position(q, self.scale, if dq != 0.0 { dq } else { -self.pos.z });
             h.add(self.fc, self.n, at - self.pos, dq != 0.0, ring);
-            return;
+        } else if dq != 0.0 {
+            let v = self.fc.constants.eye_position(q, self.scale, dq) - self.pos;
+            acc[0] += occlusion_term(self.fc, self.n, v);
         }
-        if dq == 0.0 {
-            return;
-        }
-        let pq = self.fc.constants.eye_position(q, self.scale, dq);
-        let v = pq - self.pos;
-        acc[0] += if solid_angle(self.fc) {
-            let area = texel_area(self.fc, self.scale);
-            solid_angle_term(self.fc, self.n, v, pq, dq, (self.normal_at)(q, dq), texels, area)
-        } else {
-            occlusion_term(self.fc, self.n, v)
-        };
     }
 }
 
@@ -207,22 +153,21 @@ pub fn occlusion_term(fc: &CpuFrame, n: Vec3, v: Vec3) -> f32 {
     n.dot(v).max(0.0) / dist2.sqrt() * falloff(fc, dist2)
 }
 
-/// A level's (AO, count) from its sum and count (twin of `level_result`): the published mean,
-/// or the solid-angle sum with the samples that missed the level taken to be like the rest.
-fn level_result(fc: &CpuFrame, acc: [f32; 2], expected: f32) -> [f32; 2] {
-    if acc[1] == 0.0 {
-        return [0.0; 2];
-    }
-    if solid_angle(fc) {
-        [acc[0] * expected / acc[1], acc[1]]
+/// A level's (AO, count) from its sum and count (twin of `level_result`): the published
+/// mean, or the horizon estimator's own.
+fn level_result(fc: &CpuFrame, acc: [f32; 2], h: &Horizon) -> [f32; 2] {
+    if horizon(fc) {
+        [h.result(), acc[1]]
+    } else if acc[1] == 0.0 {
+        [0.0; 2]
     } else {
         [acc[0] / acc[1], acc[1]]
     }
 }
 
 /// (AO, sample count) at a coarse level's texel: the dense grid of odd offsets (published: a
-/// square within the radius; solid angle: the ring beyond half the finer level's radius;
-/// horizon: that ring, and the disc inside it for the inner horizon).
+/// square within the radius; horizon: the disc of the radius, its ring beyond half the finer
+/// level's radius and inside it the samples of the inner horizon).
 pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
     if d == 0.0 {
         return [0.0; 2];
@@ -230,7 +175,6 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     let samples = Samples {
         fc,
         depth_at: |q: [i32; 2]| level.depth[level.index(q)],
-        normal_at: |q: [i32; 2], _| decode_normal(level.normal[level.index(q)]),
         extent: [level.width as i32, level.height as i32],
         scale: level.scale,
         pos: fc.constants.eye_position(p, level.scale, d),
@@ -238,25 +182,21 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     };
     let r = projected_radius(fc, d, level.scale);
     let inner = 0.5 * projected_radius(fc, d, level.scale / 2);
+    // With an empty ring (the finer levels reach the whole radius) the horizon level adds 0,
+    // and its shader walks no sample.
+    if horizon(fc) && r <= inner {
+        return [0.0; 2];
+    }
     let mut acc = [0.0; 2];
     let mut h = Horizon::new(n);
     for [ox, oy] in grid_offsets(fc, grid_parity(fc, p)) {
         let o2 = (ox * ox + oy * oy) as f32;
-        let inside = if published(fc) {
-            ox.abs() as f32 <= r && oy.abs() as f32 <= r
-        } else if horizon(fc) {
-            o2 <= r * r
-        } else {
-            o2 > inner * inner && o2 <= r * r
-        };
+        let inside = if published(fc) { ox.abs() as f32 <= r && oy.abs() as f32 <= r } else { o2 <= r * r };
         if inside {
-            samples.add([p[0] + ox, p[1] + oy], 4.0, o2 > inner * inner, &mut acc, &mut h);
+            samples.add([p[0] + ox, p[1] + oy], o2 > inner * inner, &mut acc, &mut h);
         }
     }
-    if horizon(fc) {
-        return [h.result(), acc[1]];
-    }
-    let [ao, count] = level_result(fc, acc, std::f32::consts::PI * (r * r - inner * inner) / 4.0);
+    let [ao, count] = level_result(fc, acc, &h);
     [ao, if fc.variant.interleave { 4.0 * count } else { count }]
 }
 
@@ -293,7 +233,6 @@ pub fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], 
     let samples = Samples {
         fc,
         depth_at: |q: [i32; 2]| depth[(q[1] * w + q[0]) as usize],
-        normal_at: |q: [i32; 2], _| gbuffer.texel(fc, q).1,
         extent: [w, gbuffer.height as i32],
         scale: 1,
         pos: fc.constants.eye_position(p, 1, d),
@@ -301,7 +240,6 @@ pub fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], 
     };
     let r = projected_radius(fc, d, 1);
     let disk = &poisson_disk()[..fc.variant.finest_samples as usize];
-    let texels = std::f32::consts::PI * r * r / disk.len() as f32;
     let [c, s] = fc.constants.sample_rotation;
     let mut acc = [0.0; 2];
     let mut h = Horizon::new(n);
@@ -309,13 +247,10 @@ pub fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], 
         let offset = if fc.variant.temporal { Vec2::new(c * k.x - s * k.y, s * k.x + c * k.y) } else { *k };
         let q = [(p[0] as f32 + 0.5 + offset.x * r).floor() as i32, (p[1] as f32 + 0.5 + offset.y * r).floor() as i32];
         if q != p {
-            samples.add(q, texels, true, &mut acc, &mut h);
+            samples.add(q, true, &mut acc, &mut h);
         }
     }
-    if horizon(fc) {
-        return [h.result(), acc[1]];
-    }
-    level_result(fc, acc, disk.len() as f32)
+    level_result(fc, acc, &h)
 }
 
 /// The 3x3 bilateral blur (Gaussian 1-2-1 x depth x normal weights) of raw (AO, count) at `p`,
