@@ -13,7 +13,7 @@ use glam::Vec3;
 use mssao::harness::floor::FloorPass;
 use mssao::harness::{synthetic, Harness, HarnessOptions, TestEngine};
 use mssao::reference::{self, ChainLevel, CpuFrame, GBuffer};
-use mssao::{Preset, Settings};
+use mssao::{Estimator, Preset, Settings};
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::process::ExitCode;
@@ -35,6 +35,9 @@ struct Args {
     /// low, medium, high, or published (the defaults: the paper's parameters).
     #[arg(long, default_value = "medium")]
     preset: String,
+    /// published or horizon (`Settings::estimator`).
+    #[arg(long, default_value = "published")]
+    estimator: String,
     /// Turn the temporal filter off.
     #[arg(long)]
     no_temporal: bool,
@@ -120,12 +123,19 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
                 required += f64::from(reference::ao_grid(fc, &next, [x, y], d, n)[1]);
                 if d != 0.0 {
                     // The loops walk the texel's grid offsets up to its radius, as
-                    // glsl/level_ao.glsl bounds them.
+                    // glsl/level_ao.glsl bounds them: the horizon estimator's rows only
+                    // within the disc, and none when its ring is empty.
                     let r = reference::projected_radius(fc, d, next.scale);
                     reaches |= r >= 1.0;
-                    let walks = |o: i32| o.abs() as f32 <= r.floor();
+                    let horizon = settings.estimator == Estimator::Horizon;
+                    let inner = 0.5 * reference::projected_radius(fc, d, next.scale / 2);
+                    let walks = |o: [i32; 2]| {
+                        let square = o[0].abs() as f32 <= r.floor() && o[1].abs() as f32 <= r.floor();
+                        let disc = (o[0] * o[0]) as f32 <= r * r - (o[1] * o[1]) as f32 + 1e-3;
+                        square && (!horizon || (disc && r > inner))
+                    };
                     let offsets = reference::grid_offsets(fc, reference::grid_parity(fc, [x, y]));
-                    level_walked += offsets.iter().filter(|o| walks(o[0]) && walks(o[1])).count() as f64;
+                    level_walked += offsets.iter().filter(|&&o| walks(o)).count() as f64;
                 }
             }
         }
@@ -160,6 +170,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         Some(args.preset.parse().map_err(|_| format!("--preset {}: low, medium, high or published", args.preset))?)
     };
+    let estimator: Estimator = args.estimator.parse()?;
     let cases = args.cases.iter().map(|c| case(c)).collect::<Result<Vec<_>, _>>()?;
     let mut device_name = String::new();
     let mut results = Vec::new();
@@ -171,6 +182,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             settings.temporal_weight = None;
         }
         settings.interleave |= args.interleave;
+        settings.estimator = estimator;
         settings.finest_samples = args.finest_samples.unwrap_or(settings.finest_samples);
         let (w, h) = (size.width, size.height);
         let camera = synthetic::camera(case.eye, case.target, w as f32 / h as f32, 0.1, 200.0);
@@ -232,7 +244,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("device: {device_name}");
     if let Some(path) = args.json {
-        let report = json!({ "device": device_name, "preset": args.preset, "temporal": !args.no_temporal, "interleave": args.interleave, "cases": results });
+        let report = json!({ "device": device_name, "preset": args.preset, "estimator": args.estimator, "temporal": !args.no_temporal, "interleave": args.interleave, "cases": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }
