@@ -45,6 +45,7 @@
 struct Horizon {
     vec3 e1;        // the receiver's tangent frame (with its normal n)
     vec3 e2;
+    float inv_radius2; // 1 / d_max^2, so that a sample's falloff is a product
     vec4 occlusion; // per octant 0..3 (|a| >= |b|; 4..7 the *_steep): max of rho(t) u over the ring, -1: none
     vec4 top;       // max of u over the ring's samples
     vec4 inner;     // max of u over the samples inside the ring
@@ -62,6 +63,7 @@ Horizon horizon_start(vec3 n) {
     Horizon h;
     h.e1 = vec3(1.0 + s * n.x * n.x * a, s * b, -s * n.x);
     h.e2 = vec3(b, s + n.y * n.y * a, -n.y);
+    h.inv_radius2 = 1.0 / (frame.radius * frame.radius);
     h.occlusion = vec4(-1.0);
     h.top = vec4(0.0);
     h.inner = vec4(0.0);
@@ -78,7 +80,7 @@ Horizon horizon_start(vec3 n) {
 void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, float ring) {
     float dist2 = max(dot(v, v), 1e-30);
     float elevation = max(0.0, dot(n, v));
-    float falloff = max(0.0, 1.0 - dist2 / (frame.radius * frame.radius));
+    float falloff = max(0.0, 1.0 - dist2 * h.inv_radius2);
     float u = (surface && falloff > 0.0) ? elevation * elevation / dist2 : 0.0; // sin^2 alpha
     float ea = dot(v, h.e1), eb = dot(v, h.e2);
     float octant = (ea >= 0.0 ? 0.0 : 1.0) + (eb >= 0.0 ? 0.0 : 2.0) + (abs(ea) < abs(eb) ? 4.0 : 0.0);
@@ -110,12 +112,11 @@ void ao_sample(ivec2 q, float inside, float ring, ivec2 extent, vec4 ray, vec3 p
     bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
     float mask = in_level ? inside : 0.0;
     float dq = level_depth(q);
-    vec3 pq = eye_position_at(q, ray, dq);
     if (ESTIMATOR == ESTIMATOR_PUBLISHED) {
-        sum += dq != 0.0 ? occlusion_term(n, pq - pos) * mask : 0.0;
+        sum += dq != 0.0 ? occlusion_term(n, eye_position_at(q, ray, dq) - pos) * mask : 0.0;
     } else {
         // A sky sample is placed at the receiver's depth, only to find its octant.
-        vec3 at = dq != 0.0 ? pq : eye_position_at(q, ray, -pos.z);
+        vec3 at = eye_position_at(q, ray, dq != 0.0 ? dq : -pos.z);
         horizon_sample(h, n, at - pos, dq != 0.0, mask, ring);
     }
     count += mask;

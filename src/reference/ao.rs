@@ -88,7 +88,7 @@ impl Horizon {
         let dist2 = v.dot(v).max(1e-30);
         let elevation = n.dot(v).max(0.0);
         let radius = fc.constants.radius;
-        let falloff = (1.0 - dist2 / (radius * radius)).max(0.0);
+        let falloff = (1.0 - dist2 * (1.0 / (radius * radius))).max(0.0);
         let u = if surface && falloff > 0.0 { elevation * elevation / dist2 } else { 0.0 };
         let k = Self::sector(v.dot(self.e1), v.dot(self.e2));
         if ring {
