@@ -128,7 +128,7 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
                     let r = reference::projected_radius(fc, d, next.scale);
                     reaches |= r >= 1.0;
                     let horizon = settings.estimator == Estimator::Horizon;
-                    let inner = 0.5 * reference::projected_radius(fc, d, next.scale / 2);
+                    let inner = reference::ring_inner_radius(fc, d, next.scale);
                     let walks = |o: [i32; 2]| {
                         let square = o[0].abs() as f32 <= r.floor() && o[1].abs() as f32 <= r.floor();
                         let disc = (o[0] * o[0]) as f32 <= r * r - (o[1] * o[1]) as f32 + 1e-3;

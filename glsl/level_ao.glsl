@@ -153,7 +153,9 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     vec4 ray = ray_coefficients(scale);
     vec3 pos = eye_position_at(p, ray, d);
     float r = projected_radius(d, scale);
-    float inner = 0.5 * projected_radius(d, scale / 2u);
+    // The ring starts where the finer level's disc ends; with no finest samples the finest pass
+    // covers no disc, and level 1's ring starts at the receiver.
+    float inner = (FINEST_SAMPLES == 0 && scale == 2u) ? 0.0 : 0.5 * projected_radius(d, scale / 2u);
     // The loops walk no offset the radius masks out; neighbouring texels have similar radii,
     // so SIMD rows stay nearly full. The horizon estimator walks none when its ring is empty
     // (r <= inner: the finer levels reach the whole radius, and the level adds 0), and each

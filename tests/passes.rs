@@ -214,6 +214,10 @@ fn the_horizon_estimator_matches_the_cpu_reference_with_given_and_reconstructed_
             Settings { r_max, ..horizon },
         );
     }
+    // No finest samples: level 1's ring starts at the receiver (fails if the shader keeps its
+    // inner disc, which the finest pass then does not cover).
+    let no_finest = Settings { finest_samples: 0, ..horizon };
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, no_finest);
 }
 
 #[test]

@@ -20,6 +20,7 @@ pub static PASS: Pass = Pass {
         Writes(LevelAo(This)),
     ],
     specialization: &[
+        Constant::FinestSamples,
         Constant::Blur,
         Constant::Estimator,
         Constant::Interleave,

@@ -181,7 +181,7 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
         n,
     };
     let r = projected_radius(fc, d, level.scale);
-    let inner = 0.5 * projected_radius(fc, d, level.scale / 2);
+    let inner = ring_inner_radius(fc, d, level.scale);
     // With an empty ring (the finer levels reach the whole radius) the horizon level adds 0,
     // and its shader walks no sample.
     if horizon(fc) && r <= inner {
@@ -198,6 +198,16 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     }
     let [ao, count] = level_result(fc, acc, &h);
     [ao, if fc.variant.interleave { 4.0 * count } else { count }]
+}
+
+/// Where a coarse level's ring starts, in its texels: half the finer level's radius, or 0 at
+/// level 1 with no finest samples (the finest pass then covers no disc).
+pub fn ring_inner_radius(fc: &CpuFrame, d: f32, scale: u32) -> f32 {
+    if fc.variant.finest_samples == 0 && scale == 2 {
+        0.0
+    } else {
+        0.5 * projected_radius(fc, d, scale / 2)
+    }
 }
 
 /// The parity of a coarse texel `p` in the interleaved grid: its coordinates' lowest bits,
