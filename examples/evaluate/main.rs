@@ -251,22 +251,17 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     // Interleaved sampling of the coarse grid (Settings::interleave), and cheaper finest disks.
     let interleaved = Settings { interleave: true, ..base };
     out.push(("levels 5, interleaved".into(), interleaved));
-    for (levels, r_max, finest_samples) in [
-        (5, 5.0, 8),
-        (6, 5.0, 8),
-        (5, 8.0, 8),
-        (5, 5.0, 4),
-        (4, 5.0, 4),
-        (4, 3.0, 4),
-        (5, 8.0, 4),
-        (5, 5.0, 0),
-        (5, 8.0, 0),
-    ] {
+    // (The presets Low and Medium are 5 levels, r_max 5, 0 and 4 finest samples, interleaved.)
+    for (levels, r_max, finest_samples) in
+        [(5, 5.0, 8), (6, 5.0, 8), (5, 8.0, 8), (5, 8.0, 4), (4, 5.0, 4), (5, 8.0, 0)]
+    {
         let settings = Settings { levels: Levels::Fixed(levels), r_max, finest_samples, ..interleaved };
         out.push((format!("levels {levels}, r_max {r_max}, {finest_samples} finest samples, interleaved"), settings));
     }
     // The horizon estimator (Settings::estimator) beside the published default.
-    out.push(("horizon, levels 5".into(), Settings { estimator: Estimator::Horizon, ..base }));
+    let horizon = Settings { estimator: Estimator::Horizon, ..base };
+    out.push(("horizon, levels 5".into(), horizon));
+    out.push(("horizon, levels 5, 4 finest samples".into(), Settings { finest_samples: 4, ..horizon }));
     out
 }
 
