@@ -19,8 +19,9 @@
 // a third of it.
 //
 // The levels order the distances: the finest pass covers the disc of its radius and each
-// coarse level the ring of screen radii its finer level does not reach. Per azimuth sector (the 8 octants of the tangent plane, from a sample's own
-// offset v projected on it) a level keeps, over its ring, U = max u and S = max rho u (both
+// coarse level the ring of screen radii its finer level does not reach. Per azimuth sector
+// (the 8 octants of the tangent plane, from a sample's own offset v projected on it) a level
+// keeps, over its ring, U = max u and S = max rho u (both
 // order-free, so the grid is walked as it is), and the inner horizon U_in = max u over its
 // own samples inside the ring's inner radius, which see at this level's resolution what the
 // finer levels integrate. The ring's band [0, U] is taken at its mean falloff S / U, and the
@@ -28,13 +29,8 @@
 // rho (u - h) when the ring holds one sample of the sector). The level's value is the mean
 // over the sectors where a ring sample landed in the level (the others taken to be like
 // them), and the levels add as their rings do (combine). Only samples within d_max raise a
-// horizon (beyond it no ray counts); a sky sample is an open horizon in its sector.
-// The sector's horizon is the max over its samples, so a horizon that varies within the
-// sector is taken at its highest (with 4 quadrants the corner's closed form came out +68%,
-// with 8 octants +24%); the max of rho u within a ring takes the falloff at the ring's
-// outer part (the sphere interior comes out 10-16% low). Sectors could not be averaged
-// instead: a wall beside the receiver puts all its samples at one azimuth, at every
-// elevation, and only the highest is its horizon.
+// horizon (beyond it no ray counts); a sky sample is an open horizon in its sector. What the
+// approximations cost on the closed forms: docs/estimators.md.
 //
 // Per sample the octant is an index (its quadrant, plus 4 when |b| > |a|), compared once with
 // each half of the octants; every accumulator is a max, and a sample not taken offers a value

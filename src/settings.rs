@@ -165,18 +165,21 @@ impl Default for Settings {
 }
 
 /// Quality presets: each is [`Settings::default`] with other levels, samples and sampling,
-/// chosen from the measured Pareto front of `examples/evaluate` (the built-in atrium, Crytek
-/// and Dabrovic Sponza at 1024x1024 on lavapipe; the README has the table). RMSE below is
-/// against ray-traced ground truth (atrium / Crytek / Dabrovic), single frames.
+/// chosen from the measured Pareto front of `examples/evaluate` on the built-in atrium, Crytek
+/// and Dabrovic Sponza at 1024x1024 (lavapipe; docs/evaluation.md has the tables). RMSE below is
+/// against ray-traced ground truth (atrium / Crytek / Dabrovic), single frames; the published
+/// parameters give 0.063 / 0.140 / 0.085.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Preset {
     /// 5 levels, `r_max` 5, interleaved, no finest samples (the full-resolution level only
-    /// upsamples): RMSE 0.067 / 0.141 / 0.084, below Blizzard with 8 samples (0.079 / 0.146 /
-    /// 0.085) at about its time. Without the finest level the published estimator also loses
-    /// part of its over-occlusion on the Sponzas.
+    /// upsamples): RMSE 0.067 / 0.141 / 0.084, faster than Blizzard with 8 samples and more
+    /// accurate on all three scenes (0.079 / 0.146 / 0.085). Without the finest level the
+    /// published estimator also loses part of its over-occlusion on the Sponzas.
     Low,
-    /// 5 levels, `r_max` 5, interleaved, 4 finest samples: 0.064 / 0.139 / 0.086, within 0.001
-    /// of the published parameters (0.063 / 0.140 / 0.085) at about 0.7x their time.
+    /// 5 levels, `r_max` 8, interleaved, 4 finest samples: 0.065 / 0.141 / 0.083. The larger cap
+    /// lets each level reach further before the next takes over (with interleaving, 16 samples
+    /// per texel against `r_max` 5's 9); on the Sponzas it removes part of the over-occlusion
+    /// (Dabrovic 0.086 with `r_max` 5), on the atrium it costs 0.0013.
     Medium,
     /// 6 levels, `r_max` 5, 16 finest samples, the whole grid: the most accurate configuration
     /// measured (0.062 / 0.140 / 0.084).
@@ -203,12 +206,12 @@ impl std::str::FromStr for Preset {
 impl Settings {
     /// The settings of a preset for a scene whose radius of influence is `radius` units.
     pub fn preset(preset: Preset, radius: f32) -> Self {
-        let (levels, finest_samples, interleave) = match preset {
-            Preset::Low => (5, 0, true),
-            Preset::Medium => (5, 4, true),
-            Preset::High => (6, 16, false),
+        let (levels, r_max, finest_samples, interleave) = match preset {
+            Preset::Low => (5, 5.0, 0, true),
+            Preset::Medium => (5, 8.0, 4, true),
+            Preset::High => (6, 5.0, 16, false),
         };
-        Self { levels: Levels::Fixed(levels), finest_samples, interleave, radius, ..Self::default() }
+        Self { levels: Levels::Fixed(levels), r_max, finest_samples, interleave, radius, ..Self::default() }
     }
 
     /// Checks every field against its documented range.

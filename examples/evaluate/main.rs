@@ -251,9 +251,10 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     // Interleaved sampling of the coarse grid (Settings::interleave), and cheaper finest disks.
     let interleaved = Settings { interleave: true, ..base };
     out.push(("levels 5, interleaved".into(), interleaved));
-    // (The presets Low and Medium are 5 levels, r_max 5, 0 and 4 finest samples, interleaved.)
+    // (The presets Low and Medium are 5 levels, interleaved, r_max 5 with no finest samples and
+    // r_max 8 with 4.)
     for (levels, r_max, finest_samples) in
-        [(5, 5.0, 8), (6, 5.0, 8), (5, 8.0, 8), (5, 8.0, 4), (4, 5.0, 4), (5, 8.0, 0)]
+        [(5, 5.0, 8), (6, 5.0, 8), (5, 8.0, 8), (5, 5.0, 4), (4, 5.0, 4), (5, 8.0, 0)]
     {
         let settings = Settings { levels: Levels::Fixed(levels), r_max, finest_samples, ..interleaved };
         out.push((format!("levels {levels}, r_max {r_max}, {finest_samples} finest samples, interleaved"), settings));
