@@ -122,9 +122,10 @@ fn peer_budgets_out_of_range_are_refused() {
 /// for 2R > d_max (a Monte Carlo integration of the definition agrees to 1%). The published
 /// estimator (the mean of rho cos over screen-space neighbours) counts every neighbour of a
 /// gently curved surface at its full cosine, however little of the hemisphere it hides (3x to
-/// 13x the closed form); the horizon estimator counts each by how far it raises its octant's horizon (measured 10-16% low: the
-/// max of rho u in each level's ring takes the falloff at the ring's outer part); the horizon
-/// methods integrate the hidden solid angle but their falloff and bias lose the gentle rise.
+/// 13x the closed form); the horizon estimator counts each by how far it raises its octant's
+/// horizon (measured 11-16% low: the max of rho u in each level's ring takes the falloff at
+/// the ring's outer part); the horizon methods integrate the hidden solid angle but their
+/// falloff and bias lose the gentle rise.
 /// Measured on the CPU references against the closed form, at the centre of the image.
 #[test]
 fn on_a_concave_sphere_interior_the_horizon_estimator_meets_the_closed_form() {
