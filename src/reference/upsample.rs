@@ -68,8 +68,8 @@ pub fn upsample_coarser(
 }
 
 /// Carries the coarser levels' result up with this level's AO and sample count (twin of
-/// `combine`): published (max, sum, count) in, (max, average, count) out; solid angle
-/// and horizon (total, total, 1) in and out, the levels adding.
+/// `combine`): published (max, sum, count) in, (max, average, count) out; horizon (total,
+/// total, 1) in and out, the levels adding.
 pub fn combine(fc: &CpuFrame, coarser: [f32; 3], ao: f32, count: f32) -> [f32; 3] {
     if !super::ao::published(fc) {
         let total = coarser[0] + ao;
