@@ -118,7 +118,9 @@ pub struct Settings {
     /// Interleaved sampling at the coarse levels: each texel of a 2x2 block takes a different
     /// quarter of the grid (every second odd offset on each axis, by the texel's parity), and the
     /// 3x3 blur, whose 1-2-1 weights give the four parities equal shares, reassembles the whole
-    /// pattern. A quarter of the coarse samples; needs `blur`.
+    /// pattern. A quarter of the coarse samples; needs `blur`. With [`Estimator::Horizon`] the
+    /// result is biased low (each texel's octant horizons over its quarter are lower than over
+    /// the whole grid, and the blur averages them): docs/estimators.md.
     pub interleave: bool,
     /// Temporal filter: weight of the reprojected history in [0, 1); `None` is off.
     pub temporal_weight: Option<f32>,
