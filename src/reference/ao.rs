@@ -38,12 +38,6 @@ pub fn horizon(fc: &CpuFrame) -> bool {
     fc.variant.estimator == crate::Estimator::Horizon
 }
 
-/// Whether the frame uses the published estimator, whose levels combine by the paper's
-/// heuristic rather than adding.
-pub fn published(fc: &CpuFrame) -> bool {
-    fc.variant.estimator == crate::Estimator::Published
-}
-
 /// Azimuth sectors of the horizon estimator (`HORIZON_SECTORS` in `glsl/level_ao.glsl`).
 pub const HORIZON_SECTORS: usize = 8;
 
@@ -191,7 +185,7 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     let mut h = Horizon::new(n);
     for [ox, oy] in grid_offsets(fc, grid_parity(fc, p)) {
         let o2 = (ox * ox + oy * oy) as f32;
-        let inside = if published(fc) { ox.abs() as f32 <= r && oy.abs() as f32 <= r } else { o2 <= r * r };
+        let inside = if fc.published_estimator() { ox.abs() as f32 <= r && oy.abs() as f32 <= r } else { o2 <= r * r };
         if inside {
             samples.add([p[0] + ox, p[1] + oy], o2 > inner * inner, &mut acc, &mut h);
         }

@@ -48,6 +48,12 @@ impl CpuFrame {
             variant: ShaderVariant::new(settings, inputs.normal.map(|n| n.format)),
         })
     }
+
+    /// Whether the frame uses the published estimator, whose levels combine by the paper's
+    /// heuristic rather than adding.
+    pub fn published_estimator(&self) -> bool {
+        self.variant.estimator == crate::Estimator::Published
+    }
 }
 
 /// The engine's G-buffer as the module sees it: raw depth-buffer values and decoded normals

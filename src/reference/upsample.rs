@@ -71,7 +71,7 @@ pub fn upsample_coarser(
 /// `combine`): published (max, sum, count) in, (max, average, count) out; horizon (total,
 /// total, 1) in and out, the levels adding.
 pub fn combine(fc: &CpuFrame, coarser: [f32; 3], ao: f32, count: f32) -> [f32; 3] {
-    if !super::ao::published(fc) {
+    if !fc.published_estimator() {
         let total = coarser[0] + ao;
         return [total, total, 1.0];
     }
@@ -83,7 +83,7 @@ pub fn combine(fc: &CpuFrame, coarser: [f32; 3], ao: f32, count: f32) -> [f32; 3
 
 /// The occlusion from the combined levels (twin of `final_occlusion`).
 pub fn final_occlusion(fc: &CpuFrame, combined: [f32; 3]) -> f32 {
-    if !super::ao::published(fc) {
+    if !fc.published_estimator() {
         combined[0].min(1.0)
     } else {
         1.0 - (1.0 - combined[0]) * (1.0 - combined[1])
