@@ -60,15 +60,8 @@ impl std::str::FromStr for Estimator {
 
     /// `published` or `horizon`, in any case.
     fn from_str(name: &str) -> crate::Result<Self> {
-        [("published", Estimator::Published), ("horizon", Estimator::Horizon)]
-            .into_iter()
-            .find(|(n, _)| n.eq_ignore_ascii_case(name))
-            .map(|(_, estimator)| estimator)
-            .ok_or_else(|| crate::Error::InvalidSetting {
-                name: "estimator",
-                value: name.to_string(),
-                expected: "published or horizon",
-            })
+        let table = [("published", Estimator::Published), ("horizon", Estimator::Horizon)];
+        parse_named("estimator", name, &table, "published or horizon")
     }
 }
 
@@ -193,16 +186,24 @@ impl std::str::FromStr for Preset {
 
     /// `low`, `medium` or `high`, in any case.
     fn from_str(name: &str) -> crate::Result<Self> {
-        [("low", Preset::Low), ("medium", Preset::Medium), ("high", Preset::High)]
-            .into_iter()
-            .find(|(n, _)| n.eq_ignore_ascii_case(name))
-            .map(|(_, preset)| preset)
-            .ok_or_else(|| crate::Error::InvalidSetting {
-                name: "preset",
-                value: name.to_string(),
-                expected: "low, medium or high",
-            })
+        let table = [("low", Preset::Low), ("medium", Preset::Medium), ("high", Preset::High)];
+        parse_named("preset", name, &table, "low, medium or high")
     }
+}
+
+/// The value of `table` named `name`, in any case; otherwise an error for `setting` that lists
+/// the `expected` names.
+fn parse_named<T: Copy>(
+    setting: &'static str,
+    name: &str,
+    table: &[(&str, T)],
+    expected: &'static str,
+) -> crate::Result<T> {
+    table
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(name))
+        .map(|&(_, value)| value)
+        .ok_or_else(|| crate::Error::InvalidSetting { name: setting, value: name.to_string(), expected })
 }
 
 impl Settings {

@@ -423,34 +423,29 @@ fn both_estimators_follow_the_definition_on_a_plane_a_corner_and_a_step() {
             report.push((estimator, err / n, bias / n, mean_truth / n, count));
         }
         eprintln!("{name}: (estimator, mean |error|, bias, mean truth, texels) {report:?}");
-        let (_, error, bias, mean_truth, count) = report[0];
+        let count = report[0].4;
         assert!(count > 300, "{name}: only {count} floor texels scored");
-        // The published estimator: the open plane exactly (every sample in the receiver's
-        // tangent plane has n . v = 0; measured 3e-4, from the coarse levels' averaged
-        // depths); the corner within 30% (measured mean |error| 23%, bias +13%: each neighbour
-        // on the wall counts at its full cosine) and the step within 35% (measured 25%, +11%).
-        let bound = match *name {
-            "open plane" => 1e-3,
-            "inner corner" => 0.30 * mean_truth,
-            _ => 0.35 * mean_truth,
-        };
-        assert!(
-            error < bound && bias.abs() < bound,
-            "{name}, published: mean |error| {error}, bias {bias}, bound {bound}"
-        );
-        // The horizon estimator: the open plane exactly; the corner within 35% (measured
-        // +24%: each octant takes the highest horizon of its samples, while the wall's varies
-        // across the octant); the step within 25% (measured bias +2%, mean |error| 16%).
-        let (_, error, bias, mean_truth, _) = report[1];
-        let bound = match *name {
-            "open plane" => 1e-3,
-            "inner corner" => 0.35 * mean_truth,
-            _ => 0.25 * mean_truth,
-        };
-        assert!(
-            error < bound && bias.abs() < bound,
-            "{name}, horizon: mean |error| {error}, bias {bias}, bound {bound}"
-        );
+        // Bounds around what each estimator measured. Both: the open plane exactly (published:
+        // every sample in the receiver's tangent plane has n . v = 0; measured 3e-4, from the
+        // coarse levels' averaged depths). Published: the corner within 30% (measured mean
+        // |error| 23%, bias +13%: each neighbour on the wall counts at its full cosine), the
+        // step within 35% (25%, +11%). Horizon: the corner within 35% (+24%: each octant takes
+        // the highest horizon of its samples, while the wall's varies across the octant), the
+        // step within 25% (bias +2%, mean |error| 16%).
+        for (i, (estimator, corner, step)) in
+            [("published", 0.30, 0.35), ("horizon", 0.35, 0.25)].into_iter().enumerate()
+        {
+            let (_, error, bias, mean_truth, _) = report[i];
+            let bound = match *name {
+                "open plane" => 1e-3,
+                "inner corner" => corner * mean_truth,
+                _ => step * mean_truth,
+            };
+            assert!(
+                error < bound && bias.abs() < bound,
+                "{name}, {estimator}: mean |error| {error}, bias {bias}, bound {bound}"
+            );
+        }
     }
     common::assert_no_messages(engine.finish());
 }
