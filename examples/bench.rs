@@ -2,7 +2,8 @@
 //! over cases that differ in what they require: the closed courtyard (every texel a surface, the
 //! radius reaching far), the courtyard without its walls (about half the image sky), the
 //! courtyard seen from four times as far (most texels need one or two levels), that with a
-//! quarter of the radius, and the courtyard at a quarter and four times the radius. Each case also counts, on the CPU
+//! quarter and a twentieth of the radius (the coarse levels no texel reaches are not
+//! dispatched), and the courtyard at a quarter and four times the radius. Each case also counts, on the CPU
 //! reference, the AO samples that fall within each texel's radius at every level (the work the
 //! scene requires) beside the samples the passes' loops walk (the work done).
 //!
@@ -47,11 +48,11 @@ struct Args {
     /// Finest samples instead of the preset's (0 to 32).
     #[arg(long)]
     finest_samples: Option<u32>,
-    /// Cases, comma separated: courtyard, half-sky, far, far-small-radius, small-radius,
-    /// large-radius.
+    /// Cases, comma separated: courtyard, half-sky, far, far-small-radius, far-tiny-radius,
+    /// small-radius, large-radius.
     #[arg(
         long,
-        default_value = "courtyard,half-sky,far,far-small-radius,small-radius,large-radius",
+        default_value = "courtyard,half-sky,far,far-small-radius,far-tiny-radius,small-radius,large-radius",
         value_delimiter = ','
     )]
     cases: Vec<String>,
@@ -69,6 +70,7 @@ struct Case {
 fn case(name: &str) -> Result<Case, String> {
     let (_, prims, eye, target) = synthetic::courtyard();
     let courtyard = |name, radius| Case { name, prims: prims.clone(), eye, target, radius };
+    let far = |name, radius| Case { name, prims: prims.clone(), eye: target + 4.0 * (eye - target), target, radius };
     Ok(match name {
         "courtyard" => courtyard("courtyard", 1.0),
         "small-radius" => courtyard("small-radius", 0.25),
@@ -76,18 +78,13 @@ fn case(name: &str) -> Result<Case, String> {
         // The floor and the four walls come first: without the walls the sky shows above the
         // horizon.
         "half-sky" => Case { name: "half-sky", prims: [&prims[..1], &prims[5..]].concat(), eye, target, radius: 1.0 },
-        "far" => Case { name: "far", prims: prims.clone(), eye: target + 4.0 * (eye - target), target, radius: 1.0 },
-        // Far and small: the coarsest level's texels are wider than the radius everywhere.
-        "far-small-radius" => Case {
-            name: "far-small-radius",
-            prims: prims.clone(),
-            eye: target + 4.0 * (eye - target),
-            target,
-            radius: 0.25,
-        },
+        "far" => far("far", 1.0),
+        "far-small-radius" => far("far-small-radius", 0.25),
+        // Far and tiny: the coarser levels reach no sample anywhere, and are not dispatched.
+        "far-tiny-radius" => far("far-tiny-radius", 0.05),
         other => {
             return Err(format!(
-                "unknown case {other} (courtyard, half-sky, far, far-small-radius, small-radius or large-radius)"
+                "unknown case {other} (courtyard, half-sky, far, far-small-radius, far-tiny-radius, small-radius or large-radius)"
             ))
         }
     })
@@ -221,11 +218,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         let (required, walked, used_levels) = samples_per_pixel(&fc, &engine.gbuffer, module.levels().count, &settings);
         let sky = engine.gbuffer.surface_mask(&fc).iter().filter(|&&s| !s).count() as f64 / f64::from(w * h);
         println!(
-            "{w}x{h} {}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px; sky {:.0}%, AO samples per pixel within the radius {required:.1}, walked {walked:.1}; levels some texel reaches a sample at: {used_levels}",
+            "{w}x{h} {}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px; sky {:.0}%, AO samples per pixel within the radius {required:.1}, walked {walked:.1}; levels some texel reaches a sample at: {used_levels}, dispatched: {}",
             case.name,
             total / floor_median,
             module.levels().count,
-            100.0 * sky
+            100.0 * sky,
+            module.levels_dispatched()
         );
         for (name, ms) in &passes {
             println!("  {name:>14}: {ms:7.3} ms");
@@ -233,7 +231,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         results.push(json!({
             "case": case.name, "radius": case.radius, "sky_fraction": sky,
             "samples_within_radius_per_pixel": required, "samples_walked_per_pixel": walked,
-            "levels_reaching_a_sample": used_levels,
+            "levels_reaching_a_sample": used_levels, "levels_dispatched": module.levels_dispatched(),
             "width": w, "height": h, "floor_ms": floor_median, "total_ms": total,
             "ratio_to_floor": total / floor_median, "passes": passes, "submit_to_fence_ms": wall,
             "bytes_per_pixel": bytes_per_pixel, "levels": module.levels().count,

@@ -17,6 +17,10 @@ layout(set = 0, binding = 1) uniform sampler2D engine_depth;
 layout(set = 0, binding = 2) uniform sampler2D engine_normal;
 layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D src_chain;
 layout(set = 0, binding = 4, rg32ui) uniform writeonly uimage2D dst_chain;
+// The nearest eye depth of each level's texels (float bits; all ones: none yet), which the
+// module reads back after the frame to choose the next frame's levels (Mssao::record).
+layout(set = 0, binding = 5, std430) buffer LevelDepths { uint nearest[]; } level_depths;
+shared uint group_nearest;
 
 #include "engine_gbuffer.glsl"
 
@@ -29,9 +33,8 @@ void read_engine(ivec2 p, out float d, out vec3 n) {
     n = engine_normal_at(p, NORMAL_ENCODING == 2 ? (d > 0.0 ? d : 1.0) : max(d, 1.0), extent);
 }
 
-void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(uvec2(p), pc.dst_extent))) return;
+// Writes the chain texel p, and takes its depth into the workgroup's nearest.
+void downsample(ivec2 p) {
     ivec2 last = ivec2(pc.src_extent) - 1;
     float z[4];
     vec3 n[4];
@@ -62,4 +65,17 @@ void main() {
     }
     if (isinf(d)) d = 0.0;
     imageStore(dst_chain, p, uvec4(encode_gbuffer(d, normal), 0u, 0u));
+    if (d > 0.0) atomicMin(group_nearest, floatBitsToUint(d));
+}
+
+void main() {
+    if (gl_LocalInvocationIndex == 0u) group_nearest = 0xFFFFFFFFu;
+    barrier();
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (all(lessThan(uvec2(p), pc.dst_extent))) downsample(p);
+    barrier();
+    // Positive floats order as their bits: one atomic per workgroup.
+    if (gl_LocalInvocationIndex == 0u && group_nearest != 0xFFFFFFFFu) {
+        atomicMin(level_depths.nearest[findLSB(pc.scale)], group_nearest);
+    }
 }

@@ -158,6 +158,7 @@ pub struct FrameSequence {
 
 impl FrameSequence {
     /// A module's first frame.
+    #[cfg(feature = "harness")]
     pub const FIRST: Self = Self { history_valid: false, number: 0 };
 }
 
@@ -232,6 +233,13 @@ impl FrameConstants {
             grid_phase,
             padding: [0; 3],
         })
+    }
+
+    /// Projected radius of influence in texels of a level of `scale` at eye depth `d`, capped
+    /// at r_max (`projected_radius()` of `glsl/common.glsl`).
+    pub fn projected_radius(&self, d: f32, scale: u32) -> f32 {
+        let pixels_per_unit = 0.5 * self.height / scale as f32 * self.proj_11.abs() / d;
+        self.max_radius_pixels.min(self.radius * pixels_per_unit)
     }
 
     #[cfg(feature = "harness")]

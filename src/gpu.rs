@@ -27,6 +27,12 @@ impl ImageAccess {
         access: vk::AccessFlags2::NONE,
         layout: vk::ImageLayout::UNDEFINED,
     };
+    /// Host reads of memory the GPU wrote (buffers only: the layout is not used).
+    pub(crate) const HOST_READ: Self = Self {
+        stage: vk::PipelineStageFlags2::HOST,
+        access: vk::AccessFlags2::HOST_READ,
+        layout: vk::ImageLayout::UNDEFINED,
+    };
     /// Read and written as a storage image by compute shaders.
     pub const COMPUTE_STORAGE: Self = Self {
         stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
@@ -570,11 +576,12 @@ pub fn allocate_set(
     unsafe { device.allocate_descriptor_sets(&info) }.map(|s| s[0]).vk("vkAllocateDescriptorSets")
 }
 
-/// Writes a uniform-buffer descriptor (`range` bytes at `offset`) into `binding` of `set`.
-pub fn write_uniform_descriptor(
+/// Writes a buffer descriptor of type `ty` (`range` bytes at `offset`) into `binding` of `set`.
+pub fn write_buffer_descriptor(
     device: &ash::Device,
     set: vk::DescriptorSet,
     binding: u32,
+    ty: vk::DescriptorType,
     buffer: vk::Buffer,
     offset: u64,
     range: u64,
@@ -583,7 +590,7 @@ pub fn write_uniform_descriptor(
     let write = vk::WriteDescriptorSet::default()
         .dst_set(set)
         .dst_binding(binding)
-        .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+        .descriptor_type(ty)
         .buffer_info(&info);
     unsafe { device.update_descriptor_sets(&[write], &[]) };
 }

@@ -143,11 +143,20 @@ impl Pipelines {
 struct Shared {
     memory_properties: vk::PhysicalDeviceMemoryProperties,
     sampler: vk::Sampler,
-    uniforms: vk::Buffer,
-    uniform_memory: vk::DeviceMemory,
-    uniform_mapped: *mut u8,
-    uniform_stride: u64,
+    /// Per frame slot: its frame constants, then (at `level_depths_offset`) the nearest eye
+    /// depth of each level that its last frame measured.
+    slots: vk::Buffer,
+    slot_memory: vk::DeviceMemory,
+    slot_mapped: *mut u8,
+    slot_stride: u64,
+    level_depths_offset: u64,
 }
+
+/// Levels the per-slot nearest depths have room for (`Levels::Fixed` allows 16).
+const MAX_LEVELS: usize = 16;
+const LEVEL_DEPTHS_SIZE: u64 = (MAX_LEVELS * std::mem::size_of::<u32>()) as u64;
+/// A level with no surface texel (the depths' reset value).
+const NO_DEPTH: u32 = u32::MAX;
 
 impl Shared {
     fn new(
@@ -164,32 +173,40 @@ impl Shared {
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE);
         let sampler = unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
-        let align = limits.min_uniform_buffer_offset_alignment.max(1);
+        let uniform_align = limits.min_uniform_buffer_offset_alignment.max(1);
+        let storage_align = limits.min_storage_buffer_offset_alignment.max(1);
+        let align_up = |size: u64, align: u64| size.div_ceil(align) * align;
+        let level_depths_offset = align_up(std::mem::size_of::<FrameConstants>() as u64, storage_align);
         // Every handle starts null and destroying a null handle does nothing, so a failure
         // half-way destroys what exists and nothing else.
         let mut shared = Self {
             memory_properties,
             sampler,
-            uniforms: vk::Buffer::null(),
-            uniform_memory: vk::DeviceMemory::null(),
-            uniform_mapped: std::ptr::null_mut(),
-            uniform_stride: (std::mem::size_of::<FrameConstants>() as u64).div_ceil(align) * align,
+            slots: vk::Buffer::null(),
+            slot_memory: vk::DeviceMemory::null(),
+            slot_mapped: std::ptr::null_mut(),
+            slot_stride: align_up(level_depths_offset + LEVEL_DEPTHS_SIZE, uniform_align.max(storage_align)),
+            level_depths_offset,
         };
         let made = (|| {
-            let size = shared.uniform_stride * u64::from(frames);
-            let info = vk::BufferCreateInfo::default().size(size).usage(vk::BufferUsageFlags::UNIFORM_BUFFER);
-            shared.uniforms = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
-            let req = unsafe { device.get_buffer_memory_requirements(shared.uniforms) };
+            let size = shared.slot_stride * u64::from(frames);
+            let usage = vk::BufferUsageFlags::UNIFORM_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER;
+            let info = vk::BufferCreateInfo::default().size(size).usage(usage);
+            shared.slots = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
+            let req = unsafe { device.get_buffer_memory_requirements(shared.slots) };
             let host = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
             let type_index = gpu::memory_type(&memory_properties, req.memory_type_bits, host)
                 .ok_or(Error::MissingFeature("a host-visible coherent memory type for uniforms"))?;
             let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(type_index);
-            shared.uniform_memory = unsafe { device.allocate_memory(&alloc, None) }.vk("vkAllocateMemory")?;
-            unsafe { device.bind_buffer_memory(shared.uniforms, shared.uniform_memory, 0) }.vk("vkBindBufferMemory")?;
-            shared.uniform_mapped =
-                unsafe { device.map_memory(shared.uniform_memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()) }
+            shared.slot_memory = unsafe { device.allocate_memory(&alloc, None) }.vk("vkAllocateMemory")?;
+            unsafe { device.bind_buffer_memory(shared.slots, shared.slot_memory, 0) }.vk("vkBindBufferMemory")?;
+            shared.slot_mapped =
+                unsafe { device.map_memory(shared.slot_memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()) }
                     .vk("vkMapMemory")?
                     .cast();
+            for slot in 0..frames as usize {
+                shared.reset_level_depths(slot);
+            }
             Ok(())
         })();
         match made {
@@ -204,15 +221,52 @@ impl Shared {
     /// Points `binding` of `set` at frame slot `slot`'s constants.
     fn write_uniform(&self, device: &ash::Device, set: vk::DescriptorSet, binding: u32, slot: u32) {
         let size = std::mem::size_of::<FrameConstants>() as u64;
-        let offset = u64::from(slot) * self.uniform_stride;
-        gpu::write_uniform_descriptor(device, set, binding, self.uniforms, offset, size);
+        let offset = u64::from(slot) * self.slot_stride;
+        gpu::write_buffer_descriptor(
+            device,
+            set,
+            binding,
+            vk::DescriptorType::UNIFORM_BUFFER,
+            self.slots,
+            offset,
+            size,
+        );
+    }
+
+    /// Points `binding` of `set` at frame slot `slot`'s nearest depths.
+    fn write_level_depths(&self, device: &ash::Device, set: vk::DescriptorSet, binding: u32, slot: u32) {
+        let offset = u64::from(slot) * self.slot_stride + self.level_depths_offset;
+        let ty = vk::DescriptorType::STORAGE_BUFFER;
+        gpu::write_buffer_descriptor(device, set, binding, ty, self.slots, offset, LEVEL_DEPTHS_SIZE);
+    }
+
+    fn level_depths_ptr(&self, slot: usize) -> *mut u32 {
+        // SAFETY: the mapping covers every slot's region.
+        unsafe { self.slot_mapped.add(slot * self.slot_stride as usize + self.level_depths_offset as usize).cast() }
+    }
+
+    /// The nearest eye depth of each level (index = level) that slot `slot`'s last frame
+    /// measured; `None` for a level without a surface texel.
+    fn level_depths(&self, slot: usize) -> [Option<f32>; MAX_LEVELS] {
+        // SAFETY: the engine guarantees the GPU is done with this slot's previous frame
+        // (FrameInputs::frame_index), whose last barrier made its writes visible to the host.
+        let bits = unsafe { std::ptr::read_volatile(self.level_depths_ptr(slot).cast::<[u32; MAX_LEVELS]>()) };
+        bits.map(|b| (b != NO_DEPTH).then(|| f32::from_bits(b)))
+    }
+
+    /// Clears slot `slot`'s nearest depths for the frame about to be recorded there.
+    fn reset_level_depths(&mut self, slot: usize) {
+        // SAFETY: as for level_depths; the submission makes the host write visible to the GPU.
+        unsafe {
+            std::ptr::write_volatile(self.level_depths_ptr(slot).cast::<[u32; MAX_LEVELS]>(), [NO_DEPTH; MAX_LEVELS])
+        };
     }
 
     fn write_constants(&mut self, slot: usize, constants: &FrameConstants) {
         // SAFETY: the mapping covers every slot; the engine guarantees the GPU is done with
         // this slot's previous frame (FrameInputs::frame_index).
         unsafe {
-            let dst = self.uniform_mapped.add(slot * self.uniform_stride as usize);
+            let dst = self.slot_mapped.add(slot * self.slot_stride as usize);
             std::ptr::copy_nonoverlapping(
                 gpu::as_bytes(constants).as_ptr(),
                 dst,
@@ -224,8 +278,8 @@ impl Shared {
     fn destroy(&self, device: &ash::Device) {
         unsafe {
             device.destroy_sampler(self.sampler, None);
-            device.destroy_buffer(self.uniforms, None);
-            device.free_memory(self.uniform_memory, None);
+            device.destroy_buffer(self.slots, None);
+            device.free_memory(self.slot_memory, None);
         }
     }
 }
@@ -349,6 +403,7 @@ impl ExtentResources {
                     for (binding, &what) in pass.bindings.iter().enumerate() {
                         match what {
                             Binding::FrameConstants => shared.write_uniform(device, set, binding as u32, slot),
+                            Binding::LevelDepths => shared.write_level_depths(device, set, binding as u32, slot),
                             // Written each frame (Mssao::write_inputs).
                             Binding::Engine(_) => {}
                             Binding::Reads(image) | Binding::Writes(image) => {
@@ -419,6 +474,10 @@ pub struct Mssao {
     history_valid: bool,
     /// Frames recorded so far (wrapping): picks each frame's sample rotation.
     frames_recorded: u32,
+    /// Per frame slot: whether its nearest depths were measured with the current levels.
+    depths_measured: Vec<bool>,
+    /// Levels the last `record` dispatched.
+    levels_dispatched: u32,
     destroyed: bool,
 }
 
@@ -467,6 +526,7 @@ impl Mssao {
             device: device.clone(),
             limits: props.limits,
             config: *config,
+            levels_dispatched: levels.count,
             levels,
             timestamp_period_ns: f64::from(props.limits.timestamp_period),
             shared,
@@ -477,8 +537,15 @@ impl Mssao {
             history_read: 0,
             history_valid: false,
             frames_recorded: 0,
+            depths_measured: vec![false; config.frames_in_flight as usize],
             destroyed: false,
         })
+    }
+
+    /// Levels the last [`Mssao::record`] dispatched: [`Mssao::levels`] less the coarse levels
+    /// at which no texel's radius reached a sample in the slot's previous frame.
+    pub fn levels_dispatched(&self) -> u32 {
+        self.levels_dispatched
     }
 
     /// The level count in use and why it was chosen.
@@ -569,7 +636,28 @@ impl Mssao {
         self.config = config;
         self.levels = levels;
         self.history_valid = false;
+        self.depths_measured.fill(false);
         Ok(())
+    }
+
+    /// The levels to dispatch in slot `slot`: a coarse level only where some texel's radius can
+    /// reach a sample there, judged at the nearest depth the slot's previous frame measured
+    /// (`frames_in_flight` frames ago) with a factor of two to spare (half a texel), so that
+    /// the camera may come twice as close in that time; a level that no texel reaches adds
+    /// exactly nothing (its AO and count are 0). All levels on a camera cut, after a change of
+    /// settings or extent, or before the slot has measured.
+    fn levels_to_dispatch(&self, slot: usize, inputs: &FrameInputs, constants: &FrameConstants) -> u32 {
+        let levels = self.levels.count;
+        if !self.depths_measured[slot] || inputs.previous_camera.is_none() {
+            return levels;
+        }
+        let nearest = self.shared.level_depths(slot);
+        (1..levels)
+            .take_while(|&level| {
+                nearest[level as usize].is_some_and(|d| constants.projected_radius(d, 1 << level) >= 0.5)
+            })
+            .count() as u32
+            + 1
     }
 
     /// Records one frame into `cmd` (which must be in the recording state, outside a render
@@ -587,6 +675,8 @@ impl Mssao {
         let sequence = FrameSequence { history_valid: self.history_valid, number: self.frames_recorded };
         let constants = FrameConstants::new(&self.config.settings, extent, inputs, sequence)?;
         let slot_index = inputs.frame_index;
+        let dispatched = self.levels_to_dispatch(slot_index, inputs, &constants);
+        self.shared.reset_level_depths(slot_index);
         self.shared.write_constants(slot_index, &constants);
         self.write_inputs(slot_index, inputs);
         let device = &self.device;
@@ -629,12 +719,13 @@ impl Mssao {
             let push = LevelPush::downsample(level, extents[level], extents[level - 1]);
             run(downsample::at(level), level, push, false);
         }
-        for level in (1..levels).rev() {
-            let push = LevelPush::ao(level, extents[level], extents.get(level + 1).copied());
-            run(&coarse_level::PASS, level, push, false);
+        // The coarse levels no texel needs are not dispatched (levels_to_dispatch).
+        let dispatched = dispatched as usize;
+        let coarser = |level: usize| (level + 1 < dispatched).then(|| extents[level + 1]);
+        for level in (1..dispatched).rev() {
+            run(&coarse_level::PASS, level, LevelPush::ao(level, extents[level], coarser(level)), false);
         }
-        let push = LevelPush::ao(0, extents[0], extents.get(1).copied());
-        run(&finest_level::PASS, 0, push, true);
+        run(&finest_level::PASS, 0, LevelPush::ao(0, extents[0], coarser(0)), true);
 
         let output = &self.resources.output;
         gpu::cmd_barriers(
@@ -647,6 +738,8 @@ impl Mssao {
                 self.config.output_access,
             )],
         );
+        // The downsamples' nearest depths, for the host after this slot's fence.
+        gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::HOST_READ);
         let result = Output { image: output.image, view: output.view, access: self.config.output_access };
         self.resources.slots[slot_index].timed = timed;
         self.output_handed_out = true;
@@ -654,6 +747,8 @@ impl Mssao {
         self.history_read = 1 - self.history_read;
         self.history_valid = self.config.settings.temporal_weight.is_some();
         self.frames_recorded = self.frames_recorded.wrapping_add(1);
+        self.depths_measured[slot_index] = true;
+        self.levels_dispatched = dispatched as u32;
         Ok(result)
     }
 
@@ -666,9 +761,8 @@ impl Mssao {
         if slot.timed.is_empty() {
             return Ok(None);
         }
-        let n = slot.timed.len() + 1;
-        let mut stamps = vec![0u64; n];
-        let first = frame_index as u32 * n as u32;
+        let mut stamps = vec![0u64; slot.timed.len() + 1];
+        let first = frame_index as u32 * queries_per_slot(self.levels.count);
         match unsafe {
             self.device.get_query_pool_results(
                 self.resources.queries,

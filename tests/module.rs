@@ -205,6 +205,39 @@ fn rotated_samples_follow_the_reference(interleave: bool) {
     common::finish(engine, module);
 }
 
+/// Coarse levels that no texel's radius reaches are not dispatched from the slot's second frame
+/// on, the output is exactly what every level gives (they add nothing), and a camera cut
+/// dispatches every level again.
+#[test]
+fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
+    let (w, h) = (96, 64);
+    let (_, prims, eye, target) = scene::named_scenes().remove(4); // height field with sky
+    let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
+    let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+    let settings =
+        Settings { radius: 0.3, temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() };
+    let mut module = engine.module(settings).unwrap();
+    let levels = module.levels().count;
+    engine.frame(&mut module, 0, camera, None).unwrap();
+    assert_eq!(module.levels_dispatched(), levels, "the first frame dispatches every level");
+    let every_level = engine.read_output(&module).unwrap();
+
+    let fc = engine.constants(&module, camera).unwrap();
+    let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
+    let expected = reference::levels_to_dispatch(&fc, &cpu.chain);
+    assert!(1 < expected && expected < levels, "the scene should leave some levels out: {expected} of {levels}");
+    engine.frame(&mut module, 0, camera, Some(camera)).unwrap();
+    assert_eq!(module.levels_dispatched(), expected);
+    let fewer = engine.read_output(&module).unwrap();
+    eprintln!("dispatched {expected} of {levels}");
+    let (d, _) = every_level.iter().zip(&fewer).map(|(a, b)| (a - b).abs()).fold((0.0f32, 0), |m, d| (m.0.max(d), 0));
+    assert_eq!(d, 0.0, "leaving out {} levels changed the output", levels - expected);
+
+    engine.frame(&mut module, 0, camera, None).unwrap();
+    assert_eq!(module.levels_dispatched(), levels, "a cut dispatches every level");
+    common::finish(engine, module);
+}
+
 /// The rotations of any run of consecutive frames spread over the circle (the three-gap
 /// theorem for multiples of the golden angle): no gap between n of them exceeds 2.7 x 2 pi / n.
 #[test]

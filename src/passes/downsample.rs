@@ -31,8 +31,14 @@ pub static DEEPER: Pass = Pass {
     timing: "downsample",
 };
 
-const BINDINGS: &[Binding] =
-    &[Binding::FrameConstants, Engine(Depth), Engine(Normal), Reads(Chain(Finer)), Writes(Chain(This))];
+const BINDINGS: &[Binding] = &[
+    Binding::FrameConstants,
+    Engine(Depth),
+    Engine(Normal),
+    Reads(Chain(Finer)),
+    Writes(Chain(This)),
+    Binding::LevelDepths,
+];
 
 /// The downsample writing chain level `level` (1 or deeper).
 pub fn at(level: usize) -> &'static Pass {

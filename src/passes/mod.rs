@@ -70,6 +70,9 @@ pub enum RunsAt {
 pub enum Binding {
     /// The frame constants (`uniform Frame`): this frame slot's part of the uniform buffer.
     FrameConstants,
+    /// The nearest eye depth of each level (`buffer LevelDepths`), as a storage buffer: this
+    /// frame slot's part of the host-visible buffer the module reads back.
+    LevelDepths,
     /// An engine input, fetched through the module's immutable nearest sampler (written each
     /// frame, since the engine may hand in new images).
     Engine(EngineImage),
@@ -312,6 +315,7 @@ impl Binding {
     fn descriptor_type(self) -> vk::DescriptorType {
         match self {
             Binding::FrameConstants => vk::DescriptorType::UNIFORM_BUFFER,
+            Binding::LevelDepths => vk::DescriptorType::STORAGE_BUFFER,
             Binding::Engine(_) => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
             Binding::Reads(_) | Binding::Writes(_) => vk::DescriptorType::STORAGE_IMAGE,
         }

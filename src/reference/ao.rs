@@ -29,8 +29,7 @@ pub fn falloff(fc: &CpuFrame, dist2: f32) -> f32 {
 
 /// Projected radius of influence in texels of a level of `scale` at eye depth `d`, capped.
 pub fn projected_radius(fc: &CpuFrame, d: f32, scale: u32) -> f32 {
-    let pixels_per_unit = 0.5 * fc.constants.height / scale as f32 * fc.constants.proj_11.abs() / d;
-    fc.constants.max_radius_pixels.min(fc.constants.radius * pixels_per_unit)
+    fc.constants.projected_radius(d, scale)
 }
 
 /// Whether the frame uses the horizon estimator (`ESTIMATOR`).

@@ -192,6 +192,18 @@ impl Precision {
     }
 }
 
+/// The levels the module dispatches in a frame whose slot's previous frame had `chain` (twin of
+/// `Mssao::levels_to_dispatch`): level 1 onwards while the radius at the level's nearest
+/// depth reaches half a texel.
+pub fn levels_to_dispatch(fc: &CpuFrame, chain: &[ChainLevel]) -> u32 {
+    let nearest = |level: &ChainLevel| level.depth.iter().copied().filter(|&d| d > 0.0).reduce(f32::min);
+    let reached = chain
+        .iter()
+        .take_while(|level| nearest(level).is_some_and(|d| fc.constants.projected_radius(d, level.scale) >= 0.5))
+        .count();
+    reached as u32 + 1
+}
+
 /// One whole frame on the CPU as the module computes it (f16 storage): downsample, coarse
 /// levels from the coarsest up, the finest level with temporal reprojection against `history`
 /// (read when the constants say so).

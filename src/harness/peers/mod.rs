@@ -421,7 +421,15 @@ impl PeerSsao {
             }
             let uniforms = HostBuffer::new(h, size, vk::BufferUsageFlags::UNIFORM_BUFFER)?;
             for set in sets {
-                gpu::write_uniform_descriptor(device, set, 0, uniforms.buffer, 0, size);
+                gpu::write_buffer_descriptor(
+                    device,
+                    set,
+                    0,
+                    vk::DescriptorType::UNIFORM_BUFFER,
+                    uniforms.buffer,
+                    0,
+                    size,
+                );
                 gpu::write_image_descriptors(
                     device,
                     set,
