@@ -667,7 +667,10 @@ impl Mssao {
     ///
     /// Each call rewrites the input descriptors of slot `frame_index`, so each slot may be
     /// recorded at most once per submission, and the engine may hand in new or recreated
-    /// images (even with reused handles) on any frame.
+    /// images (even with reused handles) on any frame. It also reads the levels' nearest
+    /// depths the slot's previous frame measured, to leave out the coarse levels no texel
+    /// reaches ([`Mssao::levels_dispatched`]); that frame is done, since the engine waited the
+    /// slot's fence.
     pub fn record(&mut self, cmd: vk::CommandBuffer, inputs: &FrameInputs) -> Result<Output> {
         self.check_inputs(inputs)?;
         let extent = self.config.extent;
