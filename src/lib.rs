@@ -12,7 +12,7 @@
 //! #          cmd: ash::vk::CommandBuffer, depth: mssao::InputImage, normal: mssao::InputImage,
 //! #          camera: mssao::Camera, previous: Option<mssao::Camera>, frame_index: usize) -> mssao::Result<()> {
 //! use ash::vk;
-//! use mssao::{Config, DeviceContext, FrameInputs, ImageAccess, Mssao, Settings};
+//! use mssao::{Config, DeviceContext, FrameInputs, ImageAccess, Mssao, Preset, Settings};
 //!
 //! // Once (and again on resize: `ao.resize(extent)`):
 //! let ctx = DeviceContext { instance, physical_device, device };
@@ -22,7 +22,7 @@
 //!     depth_format: vk::Format::D32_SFLOAT,
 //!     normal_format: Some(vk::Format::A2B10G10R10_UNORM_PACK32),
 //!     output_access: ImageAccess::FRAGMENT_SAMPLED, // how the engine will read the AO
-//!     settings: Settings { radius: 0.5, ..Settings::default() },
+//!     settings: Settings::preset(Preset::Medium, 0.5), // d_max 0.5 scene units; or the paper's: Settings::default()
 //! })?;
 //!
 //! // Each frame, after the G-buffer pass, in the engine's command buffer:
