@@ -6,8 +6,9 @@ use ash::vk;
 use glam::Vec3;
 use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, Prim};
+use mssao::harness::TestEngine;
 use mssao::reference::{self, history_ao, CpuFrame};
-use mssao::{Error, Levels, OutputValue, Settings};
+use mssao::{Camera, Error, Levels, Mssao, OutputValue, Settings};
 
 fn occlusion_settings() -> Settings {
     Settings { temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() }
@@ -97,6 +98,38 @@ fn the_combine_is_at_least_every_levels_upsampled_maximum() {
     common::finish(engine, module);
 }
 
+/// Runs `frames` frames of a static camera (slots alternating, history from the second frame
+/// on) and holds the GPU output to the CPU reference's within 2e-3 frame by frame. Returns
+/// each frame's single-frame output (its constants, no history).
+fn follow_a_static_camera(
+    engine: &mut TestEngine,
+    module: &mut Mssao,
+    camera: Camera,
+    frames: u32,
+    what: &str,
+) -> Vec<Vec<f32>> {
+    let levels = module.levels().count;
+    let extent = module.extent();
+    let mut history = vec![0u32; (extent.width * extent.height) as usize];
+    let mut singles = Vec::new();
+    for frame in 0..frames {
+        let (slot, previous) = (frame as usize % 2, (frame > 0).then_some(camera));
+        engine.frame(module, slot, camera, previous).unwrap();
+        let inputs = engine.inputs(slot, camera, previous);
+        let sequence = FrameSequence { history_valid: frame > 0, number: frame };
+        let fc = CpuFrame::new(module.settings(), extent, &inputs, sequence).unwrap();
+        let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &history);
+        let gpu = engine.read_output(module).unwrap();
+        let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+        assert!(diff <= 2e-3, "frame {frame}: GPU and CPU {what} outputs differ by {diff}");
+        history = engine.read_history(module).unwrap();
+        let single = FrameSequence { history_valid: false, ..sequence };
+        let fc = CpuFrame::new(module.settings(), extent, &inputs, single).unwrap();
+        singles.push(reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output);
+    }
+    singles
+}
+
 #[test]
 fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut() {
     let (w, h) = (64, 48);
@@ -109,21 +142,7 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
 
     // Static camera: the GPU follows the CPU reference frame by frame, and converges to the
     // single-frame AO (history and current agree).
-    let mut history = vec![0u32; (w * h) as usize];
-    let mut previous = None;
-    for frame in 0..6 {
-        let slot = frame % 2;
-        engine.frame(&mut module, slot, cam(0.0), previous).unwrap();
-        let inputs = engine.inputs(slot, cam(0.0), previous);
-        let sequence = FrameSequence { history_valid: frame > 0, number: frame as u32 };
-        let fc = CpuFrame::new(&settings, module.extent(), &inputs, sequence).unwrap();
-        let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &history);
-        let gpu = engine.read_output(&module).unwrap();
-        let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
-        assert!(diff <= 2e-3, "frame {frame}: GPU and CPU temporal outputs differ by {diff}");
-        history = engine.read_history(&module).unwrap();
-        previous = Some(cam(0.0));
-    }
+    follow_a_static_camera(&mut engine, &mut module, cam(0.0), 6, "temporal");
     let single = {
         let fc = engine.constants(&module, cam(0.0)).unwrap();
         reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output
@@ -176,24 +195,7 @@ fn rotated_samples_follow_the_reference(interleave: bool) {
     let camera = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0);
     let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
     let mut module = engine.module(settings).unwrap();
-    let levels = module.levels().count;
-    let mut history = vec![0u32; (w * h) as usize];
-    let mut singles = Vec::new();
-    for frame in 0..8u32 {
-        let previous = (frame > 0).then_some(camera);
-        engine.frame(&mut module, frame as usize % 2, camera, previous).unwrap();
-        let inputs = engine.inputs(frame as usize % 2, camera, previous);
-        let sequence = FrameSequence { history_valid: frame > 0, number: frame };
-        let fc = CpuFrame::new(&settings, module.extent(), &inputs, sequence).unwrap();
-        let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &history);
-        let gpu = engine.read_output(&module).unwrap();
-        let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
-        assert!(diff <= 2e-3, "frame {frame}: GPU and CPU rotated temporal outputs differ by {diff}");
-        history = engine.read_history(&module).unwrap();
-        let single = FrameSequence { history_valid: false, ..sequence };
-        let fc = CpuFrame::new(&settings, module.extent(), &inputs, single).unwrap();
-        singles.push(reference::run_frame(&fc, &engine.gbuffer, levels, &[]).output);
-    }
+    let singles = follow_a_static_camera(&mut engine, &mut module, camera, 8, "rotated temporal");
     // Each frame takes other samples: consecutive single-frame results differ on the occluded
     // texels (the open floor is 0 with any samples).
     for (frame, pair) in singles.windows(2).enumerate() {
@@ -229,9 +231,8 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     engine.frame(&mut module, 0, camera, Some(camera)).unwrap();
     assert_eq!(module.levels_dispatched(), expected);
     let fewer = engine.read_output(&module).unwrap();
-    eprintln!("dispatched {expected} of {levels}");
-    let (d, _) = every_level.iter().zip(&fewer).map(|(a, b)| (a - b).abs()).fold((0.0f32, 0), |m, d| (m.0.max(d), 0));
-    assert_eq!(d, 0.0, "leaving out {} levels changed the output", levels - expected);
+    let d = every_level.iter().zip(&fewer).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert_eq!(d, 0.0, "leaving out {} of {levels} levels changed the output", levels - expected);
 
     engine.frame(&mut module, 0, camera, None).unwrap();
     assert_eq!(module.levels_dispatched(), levels, "a cut dispatches every level");
