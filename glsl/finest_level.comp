@@ -2,9 +2,8 @@
 // Finest-level pass (full resolution): per-level AO with the Poisson disk, the bilateral
 // upsample of level 1 and the final combine, then temporal
 // reprojection; writes the output image and this frame's history. Samples read the engine's
-// depth and the coarser level straight from the images: no workgroup memory and no barrier,
-// which measured 25% faster on lavapipe than staging them in workgroup tiles (the coarse pass
-// keeps its tiles because its blur needs the neighbours' AO).
+// depth and the coarser level straight from the images: no workgroup memory and no barrier
+// (docs/speed.md: what workgroup tiles cost on llvmpipe).
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 #include "level_push.glsl"
@@ -30,16 +29,7 @@ float level_depth(ivec2 q) { return engine_depth_at(q, ivec2(pc.dst_extent)); }
 // The normal at texel q of depth dq > 0.
 vec3 level_normal(ivec2 q, float dq) { return engine_normal_at(q, dq, ivec2(pc.dst_extent)); }
 
-vec4 coarse_geometry_at(ivec2 c) {
-    uvec2 g = imageLoad(coarser_chain, c).xy;
-    return vec4(decode_normal(g.y), uintBitsToFloat(g.x));
-}
-
-vec3 coarse_value_at(ivec2 c) {
-    vec4 v = imageLoad(coarser_ao, c);
-    return vec3(v.x, v.y * v.z, v.z);
-}
-
+#include "coarser_level.glsl"
 #include "level_ao.glsl"
 #include "upsample.glsl"
 #include "temporal.glsl"

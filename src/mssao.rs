@@ -16,7 +16,7 @@ use crate::error::{Error, Result, VkContext};
 use crate::frame::{FrameConstants, FrameInputs, FrameSequence, LevelPush};
 use crate::gpu::{self, ComputePipeline, DescriptorPool, GpuImage, ImageAccess, ImageSpec};
 use crate::passes::{
-    self, coarse_level, downsample, finest_level, Binding, EngineImage, ModuleImage, Pass, ShaderVariant,
+    self, coarse_ao, coarse_level, downsample, finest_level, Binding, EngineImage, ModuleImage, Pass, ShaderVariant,
 };
 use crate::settings::{level_extents, LevelChoice, Settings};
 use ash::vk;
@@ -726,6 +726,7 @@ impl Mssao {
         let dispatched = dispatched as usize;
         let coarser = |level: usize| (level + 1 < dispatched).then(|| extents[level + 1]);
         for level in (1..dispatched).rev() {
+            run(&coarse_ao::PASS, level, LevelPush::ao(level, extents[level], None), false);
             run(&coarse_level::PASS, level, LevelPush::ao(level, extents[level], coarser(level)), false);
         }
         run(&finest_level::PASS, 0, LevelPush::ao(0, extents[0], coarser(0)), true);

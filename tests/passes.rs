@@ -54,8 +54,8 @@ fn compare_all_passes(depth_format: vk::Format, normal_format: vk::Format, norma
         let fc = CpuFrame::new(&settings, module.extent(), &inputs, FrameSequence::FIRST).unwrap();
         let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
         if name.contains("open sky") {
-            // The coarse pass's early exit for tiles of sky is exercised: level 1 has a 16x16
-            // tile (the pass's workgroup) of sky only.
+            // The coarse passes' sky path is exercised by whole workgroups: level 1 has a
+            // 16x16 tile (four of their 8x8 workgroups) of sky only.
             let level1 = &cpu.chain[0];
             let sky_tile = |(tx, ty): (u32, u32)| {
                 (ty * 16..((ty + 1) * 16).min(level1.height)).all(|y| {

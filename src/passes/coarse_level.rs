@@ -1,31 +1,26 @@
-//! The coarse-level pass (`glsl/coarse_level.comp`): grid AO, blur, upsample of the coarser
-//! level and combine, for levels L-1 down to 1.
+//! The coarse-level pass (`glsl/coarse_level.comp`): the blur of the level's raw AO (from
+//! [`super::coarse_ao`]), the upsample of the coarser level and the combine, for levels L-1
+//! down to 1.
 
 use super::Binding::{FrameConstants, Reads, Writes};
-use super::ModuleImage::{Chain, LevelAo};
+use super::ModuleImage::{Chain, CurrentHistory, LevelAo};
 use super::Relative::{Coarser, This};
 use super::{Constant, Pass, RunsAt};
 
 /// The pass.
 pub static PASS: Pass = Pass {
     shader: crate::shaders::COARSE_LEVEL_COMP,
-    group: 16,
+    group: 8,
     runs_at: RunsAt::CoarseLevels,
     // At the coarsest level stand-ins fill the coarser level's bindings.
     bindings: &[
         FrameConstants,
         Reads(Chain(This)),
+        Reads(CurrentHistory),
         Reads(Chain(Coarser)),
         Reads(LevelAo(Coarser)),
         Writes(LevelAo(This)),
     ],
-    specialization: &[
-        Constant::FinestSamples,
-        Constant::Blur,
-        Constant::Estimator,
-        Constant::Interleave,
-        Constant::DepthPower,
-        Constant::NormalPower,
-    ],
+    specialization: &[Constant::Blur, Constant::Estimator, Constant::DepthPower, Constant::NormalPower],
     timing: "level",
 };

@@ -16,13 +16,15 @@
 //! | pass | shader | reads | writes |
 //! |---|---|---|---|
 //! | [`downsample`] | `glsl/downsample.comp` | engine depth + normal (level 1, `FIRST`) or chain level i-1 (`DEEPER`) | chain level i |
-//! | [`coarse_level`] | `glsl/coarse_level.comp` | chain level i, chain + AO of level i+1 | AO of level i |
+//! | [`coarse_ao`] | `glsl/coarse_ao.comp` | chain level i | raw AO of level i (in this frame's history image) |
+//! | [`coarse_level`] | `glsl/coarse_level.comp` | chain + raw AO of level i, chain + AO of level i+1 | AO of level i |
 //! | [`finest_level`] | `glsl/finest_level.comp` | engine depth + normal, chain + AO of level 1, history | output, history |
 //!
 //! **A new pass** is one file here (its `static PASS`, listed in [`ALL`] beside its `mod`
 //! line), one shader in `glsl/` and one line in `Mssao::record`, which alone says in what order
 //! the passes run and places the barriers between them. Its CPU twin goes in `src/reference/`.
 
+pub mod coarse_ao;
 pub mod coarse_level;
 pub mod downsample;
 pub mod finest_level;
@@ -34,7 +36,8 @@ use ash::vk;
 use std::ops::Range;
 
 /// Every pass, in the order their pipelines are created.
-pub static ALL: [&Pass; 4] = [&downsample::FIRST, &downsample::DEEPER, &coarse_level::PASS, &finest_level::PASS];
+pub static ALL: [&Pass; 5] =
+    [&downsample::FIRST, &downsample::DEEPER, &coarse_ao::PASS, &coarse_level::PASS, &finest_level::PASS];
 
 /// One compute pass, as its file declares it.
 pub struct Pass {
@@ -276,12 +279,18 @@ impl Pass {
         self.levels(1).start
     }
 
-    /// Descriptor sets per level and frame slot: two where it reads the history, one per
+    /// Descriptor sets per level and frame slot: two where it binds a history image, one per
     /// direction of the ping-pong (read 0 write 1, read 1 write 0), so that no shader indexes
     /// an image array by a run-time value (which would need
     /// `shaderStorageImageArrayDynamicIndexing`).
     pub(crate) fn history_directions(&self) -> usize {
-        if self.bindings.contains(&Binding::Reads(ModuleImage::PreviousHistory)) {
+        let history = |b: &Binding| match b {
+            Binding::Reads(image) | Binding::Writes(image) => {
+                matches!(image, ModuleImage::PreviousHistory | ModuleImage::CurrentHistory)
+            }
+            _ => false,
+        };
+        if self.bindings.iter().any(history) {
             2
         } else {
             1

@@ -238,8 +238,21 @@ pub fn run_frame_at(
     FrameResult { chain, level_ao, output, history }
 }
 
-/// The coarse-level pass (`coarse_level.comp`): grid AO, blur, upsample, combine; values stored
-/// at `precision`.
+/// The coarse-level AO pass (`coarse_ao.comp`): each texel's (AO, sample count) on the grid,
+/// stored at `precision` (`raw_ao.glsl` packs both as f16).
+pub fn coarse_ao(precision: Precision, fc: &CpuFrame, level: &ChainLevel) -> Vec<[f32; 2]> {
+    let (w, h) = (level.width as i32, level.height as i32);
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| [x, y]))
+        .map(|p| {
+            let i = level.index(p);
+            ao_grid(fc, level, p, level.depth[i], decode_normal(level.normal[i])).map(|v| precision.store(v))
+        })
+        .collect()
+}
+
+/// The coarse levels' two passes: grid AO ([`coarse_ao`]), then (`coarse_level.comp`) blur,
+/// upsample, combine; values stored at `precision`.
 pub fn coarse_level(
     precision: Precision,
     fc: &CpuFrame,
@@ -247,13 +260,7 @@ pub fn coarse_level(
     coarser: Option<(&ChainLevel, &[LevelValue])>,
 ) -> Vec<LevelValue> {
     let (w, h) = (level.width as i32, level.height as i32);
-    let raw: Vec<[f32; 2]> = (0..h)
-        .flat_map(|y| (0..w).map(move |x| [x, y]))
-        .map(|p| {
-            let i = level.index(p);
-            ao_grid(fc, level, p, level.depth[i], decode_normal(level.normal[i]))
-        })
-        .collect();
+    let raw = coarse_ao(precision, fc, level);
     let mut out = Vec::with_capacity(raw.len());
     for y in 0..h {
         for x in 0..w {
