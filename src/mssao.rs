@@ -710,10 +710,10 @@ impl Mssao {
             let dst = vk::Extent2D { width: push.dst_extent[0], height: push.dst_extent[1] };
             let set = slot.set(pass, level, history_read);
             pipelines.of(pass).dispatch(device, cmd, set, gpu::as_bytes(&push), dst, pass.group);
+            stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
             if !last {
                 gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);
             }
-            stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
             if timestamps {
                 timed.push((pass, level));
             }

@@ -483,3 +483,63 @@ fn both_estimators_follow_the_definition_on_a_plane_a_corner_and_a_step() {
     }
     common::assert_no_messages(engine.finish());
 }
+
+/// Each pass's least GPU time over `frames` frames (the machine's other load only adds time),
+/// by the name `timings` gives it.
+fn pass_times(engine: &mut mssao::harness::TestEngine, settings: Settings, frames: usize) -> Vec<(String, f64)> {
+    let camera = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO, 1.0, 0.1, 100.0);
+    let mut timed = settings;
+    timed.timestamps = true;
+    let mut module = engine.module(timed).unwrap();
+    let mut rounds: Vec<Vec<(String, f64)>> = Vec::new();
+    for _ in 0..frames {
+        engine.frame(&mut module, 0, camera, None).unwrap();
+        rounds.push(module.timings(0).unwrap().unwrap().into_iter().map(|t| (t.name, t.ms)).collect());
+    }
+    module.destroy();
+    (0..rounds[0].len())
+        .map(|k| (rounds[0][k].0.clone(), rounds.iter().map(|r| r[k].1).fold(f64::INFINITY, f64::min)))
+        .collect()
+}
+
+#[test]
+fn each_timing_is_named_after_the_pass_it_measured() {
+    // Two frames that differ in one pass's work only: the timing that grows most must carry
+    // that pass's name (a name shifted by one dispatch shows the growth beside it). Factors,
+    // not milliseconds, over the median factor, so that the machine's load (tests run in
+    // parallel) cannot pass for a pass. Two levels: r_max then changes level 1's samples alone.
+    let mut engine = common::engine(corner_gbuffer(256));
+    // First a graphics pass, as in an engine's frame: lavapipe then records a timestamp only
+    // at its next flush, which a timestamp written after a barrier left one pass late.
+    {
+        use mssao::harness::raster::{GBufferPass, GpuMesh};
+        let mesh = GpuMesh::new(&engine.h, &mssao::harness::atrium::atrium()).unwrap();
+        let mut pass = GBufferPass::new(&engine.h, vk::Extent2D { width: 64, height: 64 }, false).unwrap();
+        let camera = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::ZERO, 1.0, 0.1, 100.0);
+        engine.h.one_shot(|cmd| pass.record(&engine.h.device, cmd, &mesh, &camera)).unwrap();
+        pass.destroy(&engine.h.device);
+        mesh.destroy(&engine.h.device);
+    }
+    let mut light = Settings::default();
+    (light.levels, light.r_max, light.finest_samples) = (Levels::Fixed(2), 1.0, 0);
+    let mut more_finest_samples = light;
+    more_finest_samples.finest_samples = 32;
+    let mut wider_grid = light;
+    (wider_grid.r_max, wider_grid.radius) = (8.0, 50.0);
+    for (pass, heavier) in [("finest", more_finest_samples), ("samples 1", wider_grid)] {
+        let light = pass_times(&mut engine, light, 7);
+        let heavy = pass_times(&mut engine, heavier, 7);
+        let names: Vec<&str> = light.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["downsample 1", "samples 1", "level 1", "finest"], "the dispatch order");
+        let factors: Vec<f64> = light.iter().zip(&heavy).map(|((_, a), (_, b))| b / a).collect();
+        let mut sorted = factors.clone();
+        sorted.sort_by(f64::total_cmp);
+        let load = 0.5 * (sorted[1] + sorted[2]);
+        let growth: Vec<(&str, f64)> = names.iter().zip(&factors).map(|(&n, f)| (n, f / load)).collect();
+        eprintln!("{pass}: {growth:?}");
+        let grown = growth.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        assert_eq!(grown.0, pass, "the pass made heavier: {growth:?}");
+        assert!(sorted[3] > 1.5 * sorted[2], "{pass} grew {:.2}x, the next {:.2}x: {growth:?}", sorted[3], sorted[2]);
+    }
+    common::assert_no_messages(engine.finish());
+}
