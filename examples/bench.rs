@@ -170,6 +170,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let estimator: Estimator = args.estimator.parse()?;
     let cases = args.cases.iter().map(|c| case(c)).collect::<Result<Vec<_>, _>>()?;
     let mut device_name = String::new();
+    let mut device = String::new();
     let mut results = Vec::new();
     for (size, case) in sizes.iter().flat_map(|s| cases.iter().map(move |c| (s, c))) {
         let chosen = preset
@@ -186,6 +187,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         let gbuffer = synthetic::raycast(&case.prims, &camera, w, h, 1.0);
         let harness = Harness::new(HarnessOptions { validation: false })?;
         device_name = harness.device_name();
+        device = harness.device_and_cpu();
         let mut engine = TestEngine::new(harness, gbuffer)?;
         let mut module = engine.module(settings)?;
         let floor = FloorPass::new(&engine.h, &engine.depth, &engine.normal)?;
@@ -240,9 +242,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         module.destroy();
         drop(engine.finish());
     }
-    println!("device: {device_name}");
+    println!("device: {device}");
     if let Some(path) = args.json {
-        let report = json!({ "device": device_name, "preset": args.preset, "estimator": args.estimator, "temporal": !args.no_temporal, "interleave": args.interleave, "cases": results });
+        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": args.estimator, "temporal": !args.no_temporal, "interleave": args.interleave, "cases": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }

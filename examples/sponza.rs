@@ -83,7 +83,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         if args.reverse_z { Settings { depth: mssao::DepthConvention::Reverse, ..settings } } else { settings };
 
     let h = Harness::new(HarnessOptions { validation: args.validate })?;
-    println!("device: {}", h.device_name());
+    println!("device: {}", h.device_and_cpu());
     let gpu_mesh = GpuMesh::new(&h, mesh)?;
     let mut gbuffer = GBufferPass::new(&h, extent, args.reverse_z)?;
     let mut lit = LitPass::new(&h, extent)?;
@@ -209,7 +209,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("  {:>18}: {total:8.3}", "MSSAO total");
     let json = serde_json::json!({
-        "device": h.device_name(), "scene": scene_name, "width": extent.width, "height": extent.height,
+        "device": h.device_name(), "cpu": mssao::harness::cpu_model(), "scene": scene_name, "width": extent.width, "height": extent.height,
         "levels": module.levels().count, "frames": args.frames, "passes_ms": medians.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<String, serde_json::Value>>(), "total_ms": total,
     });
     std::fs::write(args.out.join("timings.json"), serde_json::to_string_pretty(&json)?)?;

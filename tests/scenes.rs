@@ -404,6 +404,9 @@ fn the_evaluation_quick_mode_writes_a_complete_report_of_finite_figures() {
         x
     };
     assert!(finite(&report["floor_ms"], "floor_ms") > 0.0);
+    // Timings name the CPU beside the device (a CPU driver's costs follow the CPU).
+    let cpu = report["cpu"].as_str().expect("cpu");
+    assert!(!cpu.is_empty() && cpu != "unknown CPU", "cpu: {cpu}");
     assert!(finite(&report["ground_truth"]["rays"], "rays") > 0.0);
     finite(&report["ground_truth"]["mean_std_error"], "ground-truth standard error");
     let entries = report["entries"].as_array().expect("entries");

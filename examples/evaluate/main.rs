@@ -395,7 +395,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         Some(other) => return Err(format!("--scenes takes `all`, not {other:?}").into()),
     };
     let harness = Harness::new(HarnessOptions { validation: false })?;
-    println!("device: {}", harness.device_name());
+    println!("device: {}", harness.device_and_cpu());
     let mut studies = Vec::new();
     for (tag, scene) in &scenes {
         let view = scene.resolve()?;
@@ -420,7 +420,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                     study.width,
                     study.height,
                     run.scale,
-                    harness.device_name()
+                    harness.device_and_cpu()
                 );
                 plot::pareto_plot(&path, &title, &points)?;
                 let front: Vec<String> =
@@ -598,6 +598,7 @@ fn report_json(harness: &Harness, studies: &[SceneStudy], dominance: &[serde_jso
     let mut report = scene_json(&studies[0]);
     let o = report.as_object_mut().expect("an object");
     o.insert("device".into(), json!(harness.device_name()));
+    o.insert("cpu".into(), json!(mssao::harness::cpu_model()));
     o.insert("scenes".into(), json!(studies.iter().map(scene_json).collect::<Vec<_>>()));
     o.insert("dominance".into(), json!(dominance));
     report

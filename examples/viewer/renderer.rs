@@ -173,7 +173,7 @@ impl Renderer {
             },
         };
         let harness = Harness::with_surface(HarnessOptions { validation: validate }, request)?;
-        println!("device: {}", harness.device_name());
+        println!("device: {}", harness.device_and_cpu());
         let swapchain_device = ash::khr::swapchain::Device::new(&harness.instance, &harness.device);
         let surface_format = choose_surface_format(&harness)?;
         let size = window.inner_size();

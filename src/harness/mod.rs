@@ -288,6 +288,16 @@ impl Harness {
         self.properties.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned()
     }
 
+    /// The device's name and, for a CPU driver (lavapipe), the CPU it runs on: a CPU driver's
+    /// relative costs follow the CPU, so a timing names both.
+    pub fn device_and_cpu(&self) -> String {
+        if self.properties.device_type == vk::PhysicalDeviceType::CPU {
+            format!("{} on {}", self.device_name(), cpu_model())
+        } else {
+            self.device_name()
+        }
+    }
+
     /// The window surface of [`Harness::with_surface`], with the functions to query it.
     pub fn surface(&self) -> Option<(&ash::khr::surface::Instance, vk::SurfaceKHR)> {
         self.surface.as_ref().map(|(loader, surface)| (loader, *surface))
@@ -651,4 +661,16 @@ impl HostBuffer {
             device.free_memory(self.memory, None);
         }
     }
+}
+
+/// The host CPU's model name (`lscpu`'s "Model name", from /proc/cpuinfo), or "unknown CPU".
+pub fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            info.lines().find_map(|l| {
+                l.strip_prefix("model name").and_then(|r| r.split_once(':')).map(|(_, v)| v.trim().to_owned())
+            })
+        })
+        .unwrap_or_else(|| "unknown CPU".to_owned())
 }
