@@ -5,17 +5,17 @@
 #    the Vulkan loader and the static shaderc/glslang/SPIRV-Tools libraries; for the viewer
 #    (examples/viewer, tests/viewer.rs) a virtual X server and the X client libraries winit's
 #    X11 backend opens at run time.
-# 2. A combined static shaderc archive. The `shaderc` crate otherwise compiles shaderc from
-#    source (about 11 minutes on 2 cores). Debian's libshaderc_combined.a lacks glslang and its
-#    libshaderc.so cannot be linked alone, so we merge Debian's static libraries into one archive
-#    with `ar -M` and point SHADERC_LIB_DIR at it (see .cargo/config.toml).
+# 2. A complete static shaderc archive where the `shaderc` crate looks by default. Debian's
+#    libshaderc_combined.a lacks glslang (and its libshaderc.so cannot be linked alone), so the
+#    crate's link fails, and without a library it compiles shaderc from source (about 11 minutes
+#    on 2 cores). We merge Debian's static shaderc, glslang and SPIRV-Tools into one archive with
+#    `ar -M` and install it in place of Debian's, which dpkg-divert moves aside (so package
+#    upgrades land there and a re-run merges again). Any crate on this machine that depends on
+#    mssao (or on shaderc) then builds with no environment variable or cargo config.
 #
 # Run as root (or with sudo available). Safe to run again: it only does what is missing.
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-combined_dir="$root/target/shaderc-combined"
-combined="$combined_dir/libshaderc_combined.a"
 
 packages=(
   mesa-vulkan-drivers vulkan-validationlayers libvulkan1 libvulkan-dev vulkan-tools
@@ -38,22 +38,30 @@ if [ "${#missing[@]}" -gt 0 ]; then
 fi
 
 libdir=/usr/lib/x86_64-linux-gnu
-if [ ! -f "$combined" ] || [ "$combined" -ot "$libdir/libshaderc_combined.a" ]; then
+combined="$libdir/libshaderc_combined.a"
+debian="$libdir/libshaderc_combined.debian.a"
+if [ "$(dpkg-divert --truename "$combined")" != "$debian" ]; then
+  echo "setup: moving Debian's incomplete $combined aside to $debian (dpkg-divert)"
+  "${sudo_cmd[@]}" dpkg-divert --local --rename --divert "$debian" --add "$combined" >/dev/null
+fi
+if [ ! -f "$combined" ] || [ "$combined" -ot "$debian" ]; then
   echo "setup: merging Debian's static shaderc/glslang/SPIRV-Tools into $combined"
-  mkdir -p "$combined_dir"
-  libs=(shaderc_combined glslang MachineIndependent GenericCodeGen OSDependent OGLCompiler HLSL
-        glslang-default-resource-limits SPIRV SPIRV-Tools-opt SPIRV-Tools)
-  script="CREATE $combined.tmp"$'\n'
-  for l in "${libs[@]}"; do
-    a="$libdir/lib$l.a"
+  tmp="$(mktemp -d)"
+  libs=("$debian")
+  for l in glslang MachineIndependent GenericCodeGen OSDependent OGLCompiler HLSL \
+           glslang-default-resource-limits SPIRV SPIRV-Tools-opt SPIRV-Tools; do
+    libs+=("$libdir/lib$l.a")
+  done
+  script="CREATE $tmp/libshaderc_combined.a"$'\n'
+  for a in "${libs[@]}"; do
     [ -f "$a" ] || { echo "setup: $a is missing" >&2; exit 1; }
     script+="ADDLIB $a"$'\n'
   done
   script+="SAVE"$'\n'"END"$'\n'
-  rm -f "$combined.tmp"
   ar -M <<<"$script"
-  ranlib "$combined.tmp"
-  mv "$combined.tmp" "$combined"
+  ranlib "$tmp/libshaderc_combined.a"
+  "${sudo_cmd[@]}" install -m 644 "$tmp/libshaderc_combined.a" "$combined"
+  rm -rf "$tmp"
 fi
 
 # The validation layer must be present: tests fail rather than skip without it.
