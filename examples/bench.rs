@@ -172,9 +172,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut device_name = String::new();
     let mut results = Vec::new();
     for (size, case) in sizes.iter().flat_map(|s| cases.iter().map(move |c| (s, c))) {
-        let chosen = preset
-            .map_or(Settings { radius: case.radius, ..Settings::default() }, |p| Settings::preset(p, case.radius));
-        let mut settings = Settings { timestamps: true, ..chosen };
+        let chosen = preset.map_or(
+            {
+                let mut s = Settings::default();
+                s.radius = case.radius;
+                s
+            },
+            |p| Settings::preset(p, case.radius),
+        );
+        let mut settings = {
+            let mut s = chosen;
+            s.timestamps = true;
+            s
+        };
         if args.no_temporal {
             settings.temporal_weight = None;
         }

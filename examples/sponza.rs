@@ -78,23 +78,34 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     );
     let radius = args.radius.unwrap_or_else(|| view.showcase_radius());
     println!("radius of influence: {radius:.2} scene units");
-    let settings = Settings { timestamps: true, ..Settings::preset(preset, radius) };
-    let settings =
-        if args.reverse_z { Settings { depth: mssao::DepthConvention::Reverse, ..settings } } else { settings };
+    let settings = {
+        let mut s = Settings::preset(preset, radius);
+        s.timestamps = true;
+        s
+    };
+    let settings = if args.reverse_z {
+        {
+            let mut s = settings;
+            s.depth = mssao::DepthConvention::Reverse;
+            s
+        }
+    } else {
+        settings
+    };
 
     let h = Harness::new(HarnessOptions { validation: args.validate })?;
     println!("device: {}", h.device_name());
     let gpu_mesh = GpuMesh::new(&h, mesh)?;
     let mut gbuffer = GBufferPass::new(&h, extent, args.reverse_z)?;
     let mut lit = LitPass::new(&h, extent)?;
-    let ctx = DeviceContext { instance: &h.instance, physical_device: h.physical_device, device: &h.device };
-    let config = Config {
-        extent,
-        frames_in_flight: 2,
-        depth_format: mssao::harness::raster::DEPTH_FORMAT,
-        normal_format: Some(mssao::harness::raster::NORMAL_FORMAT),
-        output_access: ImageAccess::FRAGMENT_SAMPLED,
-        settings,
+    let ctx = DeviceContext::new(&h.instance, h.physical_device, &h.device);
+    let config = {
+        let mut c = Config::new(extent, mssao::harness::raster::DEPTH_FORMAT);
+        c.frames_in_flight = 2;
+        c.normal_format = Some(mssao::harness::raster::NORMAL_FORMAT);
+        c.output_access = ImageAccess::FRAGMENT_SAMPLED;
+        c.settings = settings;
+        c
     };
     let mut module = Mssao::new(&ctx, &config)?;
     println!(

@@ -4,6 +4,7 @@ use ash::vk;
 
 /// What went wrong, in terms the caller can act on.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Error {
     /// A Vulkan call failed; `call` names it.
     #[error("{call} failed: {result}")]

@@ -33,12 +33,23 @@ impl ImageAccess {
         access: vk::AccessFlags2::HOST_READ,
         layout: vk::ImageLayout::UNDEFINED,
     };
-    /// Read and written as a storage image by compute shaders.
-    pub const COMPUTE_STORAGE: Self = Self {
+    /// Read and written as a storage image by compute shaders: the module's own images. Not an
+    /// output access (the engine only reads the output), so public only to the harness.
+    #[cfg(feature = "harness")]
+    pub const COMPUTE_STORAGE: Self = Self::STORAGE;
+    #[cfg(not(feature = "harness"))]
+    pub(crate) const COMPUTE_STORAGE: Self = Self::STORAGE;
+    const STORAGE: Self = Self {
         stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
         access: vk::AccessFlags2::from_raw(
             vk::AccessFlags2::SHADER_STORAGE_READ.as_raw() | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw(),
         ),
+        layout: vk::ImageLayout::GENERAL,
+    };
+    /// Read as a storage image (`imageLoad`) by compute shaders, in GENERAL.
+    pub const COMPUTE_STORAGE_READ: Self = Self {
+        stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
+        access: vk::AccessFlags2::SHADER_STORAGE_READ,
         layout: vk::ImageLayout::GENERAL,
     };
     /// Sampled or fetched by compute shaders. (`SHADER_READ` rather than its subset

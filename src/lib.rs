@@ -15,15 +15,13 @@
 //! use mssao::{Config, DeviceContext, FrameInputs, ImageAccess, Mssao, Preset, Settings};
 //!
 //! // Once (and again on resize: `ao.resize(extent)`):
-//! let ctx = DeviceContext { instance, physical_device, device };
-//! let mut ao = Mssao::new(&ctx, &Config {
-//!     extent: vk::Extent2D { width: 1920, height: 1080 },
-//!     frames_in_flight: 2,
-//!     depth_format: vk::Format::D32_SFLOAT,
-//!     normal_format: Some(vk::Format::A2B10G10R10_UNORM_PACK32),
-//!     output_access: ImageAccess::FRAGMENT_SAMPLED, // how the engine will read the AO
-//!     settings: Settings::preset(Preset::Medium, 0.5), // d_max 0.5 scene units; or the paper's: Settings::default()
-//! })?;
+//! let ctx = DeviceContext::new(instance, physical_device, device); // .with_debug_utils(&d): named objects
+//! let mut config = Config::new(vk::Extent2D { width: 1920, height: 1080 }, vk::Format::D32_SFLOAT);
+//! config.frames_in_flight = 2;
+//! config.normal_format = Some(vk::Format::A2B10G10R10_UNORM_PACK32);
+//! config.output_access = ImageAccess::FRAGMENT_SAMPLED; // how the engine will read the AO
+//! config.settings = Settings::preset(Preset::Medium, 0.5); // d_max 0.5 scene units; or the paper's: Settings::default()
+//! let mut ao = Mssao::new(&ctx, &config)?;
 //!
 //! // Each frame, after the G-buffer pass, in the engine's command buffer:
 //! let output = ao.record(cmd, &FrameInputs { frame_index, depth, normal: Some(normal), camera, previous_camera: previous })?;
@@ -116,10 +114,7 @@ pub use glam;
 pub use gpu::ImageAccess;
 #[cfg(feature = "harness")]
 pub use mssao::DebugImages;
-pub use mssao::{
-    Config, DeviceContext, Mssao, Output, PassTiming, CHAIN_FORMAT, DEPTH_FORMATS, HISTORY_FORMAT, LEVEL_AO_FORMAT,
-    NORMAL_FORMATS, OUTPUT_FORMAT,
-};
+pub use mssao::{Config, DeviceContext, Mssao, Output, PassTiming, DEPTH_FORMATS, NORMAL_FORMATS, OUTPUT_FORMAT};
 pub use settings::{DepthConvention, Estimator, LevelChoice, Levels, NormalSpace, OutputValue, Preset, Settings};
 
 /// SPIR-V of every shader under `glsl/`, compiled by `build.rs`.

@@ -24,11 +24,11 @@ use ash::vk;
 /// Format of the output image: one 16-bit float channel (AO or accessibility in [0, 1]).
 pub const OUTPUT_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
 /// Format of the downsampled G-buffer chain: eye depth bits + octahedral normal.
-pub const CHAIN_FORMAT: vk::Format = vk::Format::R32G32_UINT;
+pub(crate) const CHAIN_FORMAT: vk::Format = vk::Format::R32G32_UINT;
 /// Format of each coarse level's (max, average, count).
-pub const LEVEL_AO_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+pub(crate) const LEVEL_AO_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// Format of the two history images: packed occlusion and eye depth.
-pub const HISTORY_FORMAT: vk::Format = vk::Format::R32_UINT;
+pub(crate) const HISTORY_FORMAT: vk::Format = vk::Format::R32_UINT;
 
 /// Depth formats the module samples.
 pub const DEPTH_FORMATS: &[vk::Format] =
@@ -45,7 +45,10 @@ pub const NORMAL_FORMATS: &[vk::Format] = &[
 /// `synchronization2` feature enabled. The module records only compute work, for the queue
 /// family that writes the inputs and reads the output (the engine's graphics queue): its
 /// barriers transfer no queue-family ownership.
+///
+/// Made with [`DeviceContext::new`]; [`DeviceContext::with_debug_utils`] adds debug names.
 #[derive(Clone, Copy)]
+#[non_exhaustive]
 pub struct DeviceContext<'a> {
     /// The instance the device came from.
     pub instance: &'a ash::Instance,
@@ -53,10 +56,36 @@ pub struct DeviceContext<'a> {
     pub physical_device: vk::PhysicalDevice,
     /// The logical device.
     pub device: &'a ash::Device,
+    /// `VK_EXT_debug_utils` for this device, when the engine enabled it: the module then names
+    /// every pipeline, image, buffer, descriptor set and query pool it creates (`mssao ...`),
+    /// for RenderDoc and validation messages. `None`: no names.
+    pub debug_utils: Option<&'a ash::ext::debug_utils::Device>,
 }
 
-/// What the module is created for.
+impl<'a> DeviceContext<'a> {
+    /// The engine's device, without debug names.
+    pub fn new(instance: &'a ash::Instance, physical_device: vk::PhysicalDevice, device: &'a ash::Device) -> Self {
+        Self { instance, physical_device, device, debug_utils: None }
+    }
+
+    /// The same, naming the module's Vulkan objects through `debug_utils` (made from the
+    /// engine's instance and this device, with `VK_EXT_debug_utils` enabled on the instance).
+    pub fn with_debug_utils(self, debug_utils: &'a ash::ext::debug_utils::Device) -> Self {
+        Self { debug_utils: Some(debug_utils), ..self }
+    }
+}
+
+/// What the module is created for. Made with [`Config::new`], then set field by field:
+///
+/// ```
+/// # use ash::vk;
+/// let mut config = mssao::Config::new(vk::Extent2D { width: 1920, height: 1080 }, vk::Format::D32_SFLOAT);
+/// config.frames_in_flight = 3;
+/// config.normal_format = Some(vk::Format::A2B10G10R10_UNORM_PACK32);
+/// config.settings = mssao::Settings::preset(mssao::Preset::Medium, 0.5);
+/// ```
 #[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
 pub struct Config {
     /// Full-resolution extent of the inputs and the output.
     pub extent: vk::Extent2D,
@@ -72,6 +101,22 @@ pub struct Config {
     pub output_access: ImageAccess,
     /// The settings.
     pub settings: Settings,
+}
+
+impl Config {
+    /// A configuration for `extent` and depth images of `depth_format`: 2 frames in flight, no
+    /// normal image (normals from depth), the output read by fragment shaders
+    /// ([`ImageAccess::FRAGMENT_SAMPLED`]), [`Settings::default`] (the published parameters).
+    pub fn new(extent: vk::Extent2D, depth_format: vk::Format) -> Self {
+        Self {
+            extent,
+            frames_in_flight: 2,
+            depth_format,
+            normal_format: None,
+            output_access: ImageAccess::FRAGMENT_SAMPLED,
+            settings: Settings::default(),
+        }
+    }
 }
 
 /// The output of one frame: the image and the state `record` left it in.
@@ -99,11 +144,11 @@ pub struct PassTiming {
 /// The module's images for read-back: debug views and tests. All are in GENERAL, last written
 /// by compute shaders, after `record`.
 pub struct DebugImages<'a> {
-    /// Chain levels 1..L-1 ([`CHAIN_FORMAT`]).
+    /// Chain levels 1..L-1 (R32G32_UINT: eye depth bits, octahedral normal).
     pub chain: &'a [GpuImage],
-    /// (max, average, count) of levels 1..L-1 ([`LEVEL_AO_FORMAT`]).
+    /// (max, average, count) of levels 1..L-1 (R16G16B16A16_SFLOAT).
     pub level_ao: &'a [GpuImage],
-    /// The history written by the last `record` ([`HISTORY_FORMAT`]).
+    /// The history written by the last `record` (R32_UINT: packed AO and eye depth).
     pub history: &'a GpuImage,
 }
 
@@ -458,6 +503,8 @@ impl ExtentResources {
 /// its Vulkan objects (it cannot know whether the GPU still uses them) and logs an error.
 pub struct Mssao {
     device: ash::Device,
+    /// The engine's debug-utils functions, when it enabled them: names the module's objects.
+    debug_utils: Option<ash::ext::debug_utils::Device>,
     limits: vk::PhysicalDeviceLimits,
     config: Config,
     levels: LevelChoice,
@@ -502,7 +549,7 @@ impl Mssao {
         let props = unsafe { ctx.instance.get_physical_device_properties(ctx.physical_device) };
         check_extent(config.extent, &props.limits)?;
         let memory_properties = unsafe { ctx.instance.get_physical_device_memory_properties(ctx.physical_device) };
-        let levels = config.settings.choose_levels(config.extent.width, config.extent.height);
+        let levels = config.settings.level_choice(config.extent.width, config.extent.height);
         log::info!("mssao: {}x{}, {}", config.extent.width, config.extent.height, levels.reason);
         let device = ctx.device;
         let shared = Shared::new(device, memory_properties, &props.limits, config.frames_in_flight)?;
@@ -522,8 +569,9 @@ impl Mssao {
                 return Err(e);
             }
         };
-        Ok(Self {
+        let module = Self {
             device: device.clone(),
+            debug_utils: ctx.debug_utils.cloned(),
             limits: props.limits,
             config: *config,
             levels_dispatched: levels.count,
@@ -539,7 +587,57 @@ impl Mssao {
             frames_recorded: 0,
             depths_measured: vec![false; config.frames_in_flight as usize],
             destroyed: false,
-        })
+        };
+        module.name_objects();
+        Ok(module)
+    }
+
+    /// Names every Vulkan object the module owns, when the engine gave debug utils. Names are
+    /// a debugging aid: a failure to set one is logged, not returned.
+    fn name_objects(&self) {
+        let Some(debug_utils) = &self.debug_utils else { return };
+        let name = |handle: u64, ty: vk::ObjectType, name: String| {
+            let name = std::ffi::CString::new(name).expect("names have no NUL");
+            let info = vk::DebugUtilsObjectNameInfoEXT { object_type: ty, object_handle: handle, ..Default::default() }
+                .object_name(&name);
+            if let Err(e) = unsafe { debug_utils.set_debug_utils_object_name(&info) } {
+                log::warn!("mssao: vkSetDebugUtilsObjectNameEXT failed: {e}");
+            }
+        };
+        use vk::Handle as _;
+        let s = &self.shared;
+        name(s.sampler.as_raw(), vk::ObjectType::SAMPLER, "mssao sampler".into());
+        name(s.slots.as_raw(), vk::ObjectType::BUFFER, "mssao frame constants and level depths".into());
+        name(s.slot_memory.as_raw(), vk::ObjectType::DEVICE_MEMORY, "mssao frame constants memory".into());
+        for (pass, p) in passes::ALL.iter().zip(&self.pipelines.by_pass) {
+            let what = format!("mssao {} (pass {})", pass.timing, pass.index());
+            name(p.pipeline.as_raw(), vk::ObjectType::PIPELINE, what.clone());
+            name(p.layout.as_raw(), vk::ObjectType::PIPELINE_LAYOUT, what.clone());
+            name(p.set_layout.as_raw(), vk::ObjectType::DESCRIPTOR_SET_LAYOUT, what);
+        }
+        let r = &self.resources;
+        let mut images: Vec<(&GpuImage, String)> = Vec::new();
+        images.extend(r.chain.iter().enumerate().map(|(i, im)| (im, format!("mssao chain {}", i + 1))));
+        images.extend(r.level_ao.iter().enumerate().map(|(i, im)| (im, format!("mssao level {} AO", i + 1))));
+        images.extend(r.history.iter().enumerate().map(|(i, im)| (im, format!("mssao history {i}"))));
+        images.push((&r.output, "mssao output".into()));
+        images.push((&r.dummy_chain, "mssao 1x1 chain stand-in".into()));
+        images.push((&r.dummy_ao, "mssao 1x1 AO stand-in".into()));
+        for (image, what) in images {
+            name(image.image.as_raw(), vk::ObjectType::IMAGE, what.clone());
+            name(image.view.as_raw(), vk::ObjectType::IMAGE_VIEW, what);
+        }
+        name(r.memory.as_raw(), vk::ObjectType::DEVICE_MEMORY, "mssao images memory".into());
+        name(r.pool.pool.as_raw(), vk::ObjectType::DESCRIPTOR_POOL, "mssao descriptor pool".into());
+        name(r.queries.as_raw(), vk::ObjectType::QUERY_POOL, "mssao timestamps".into());
+        for (slot, frame_slot) in r.slots.iter().enumerate() {
+            for (pass, sets) in passes::ALL.iter().zip(&frame_slot.sets) {
+                for (i, set) in sets.iter().enumerate() {
+                    let what = format!("mssao slot {slot} {} (pass {}) set {i}", pass.timing, pass.index());
+                    name(set.as_raw(), vk::ObjectType::DESCRIPTOR_SET, what);
+                }
+            }
+        }
     }
 
     /// Levels the last [`Mssao::record`] dispatched: [`Mssao::levels`] less the coarse levels
@@ -604,7 +702,7 @@ impl Mssao {
         settings.validate()?;
         check_extent(extent, &self.limits)?;
         let config = Config { extent, settings, ..self.config };
-        let levels = settings.choose_levels(extent.width, extent.height);
+        let levels = settings.level_choice(extent.width, extent.height);
         let variant = ShaderVariant::new(&settings, config.normal_format);
         let respecialise = variant != self.pipelines.variant;
         let rebuild = respecialise || extent != self.config.extent || levels.count != self.levels.count;
@@ -632,6 +730,7 @@ impl Mssao {
             self.images_fresh = true;
             self.output_handed_out = false;
             self.history_read = 0;
+            self.name_objects();
         }
         self.config = config;
         self.levels = levels;

@@ -5,6 +5,7 @@ use crate::error::{Error, Result};
 
 /// How many resolution levels to use (level 0 is full resolution).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Levels {
     /// Exactly this many (1 = single-resolution), clamped to what the extent allows.
     Fixed(u32),
@@ -21,6 +22,7 @@ pub enum Levels {
 
 /// The depth buffer's convention.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum DepthConvention {
     /// Near maps to 0, far to 1; sky is depth 1.
     Standard,
@@ -30,6 +32,7 @@ pub enum DepthConvention {
 
 /// The space the engine's normals are in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum NormalSpace {
     /// Eye (view) space, as the module uses them.
     View,
@@ -39,6 +42,7 @@ pub enum NormalSpace {
 
 /// How each level turns its samples into occlusion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Estimator {
     /// The paper's: each level averages `rho(|v|) max(0, n . v / |v|)` over its samples, and
     /// the levels combine as `1 - (1 - max)(1 - average)`. Kept for reference: it counts every
@@ -67,6 +71,7 @@ impl std::str::FromStr for Estimator {
 
 /// What the output image holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum OutputValue {
     /// Ambient occlusion: 0 = open, 1 = fully occluded.
     Occlusion,
@@ -78,6 +83,7 @@ pub enum OutputValue {
 /// 5 levels, `r_max` 5, `t_z` 16 with depth differences scaled by 0.2, `t_n` 8 with the 0.1
 /// offset, `d_threshold` 1, temporal weight 0.6).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Settings {
     /// Resolution levels.
     pub levels: Levels,
@@ -165,6 +171,7 @@ impl Default for Settings {
 /// against ray-traced ground truth (atrium / Crytek / Dabrovic), single frames; the published
 /// parameters give 0.063 / 0.140 / 0.085.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Preset {
     /// 5 levels, `r_max` 5, interleaved, no finest samples (the full-resolution level only
     /// upsamples): RMSE 0.067 / 0.141 / 0.084, faster than Blizzard with 8 samples and more
@@ -297,8 +304,15 @@ pub fn level_extents(width: u32, height: u32, levels: u32) -> Vec<(u32, u32)> {
 }
 
 impl Settings {
-    /// Chooses the level count for a full-resolution extent.
+    /// Chooses the level count for a full-resolution extent (for tests; the module's own
+    /// choice is [`crate::Mssao::levels`]).
+    #[cfg(feature = "harness")]
     pub fn choose_levels(&self, width: u32, height: u32) -> LevelChoice {
+        self.level_choice(width, height)
+    }
+
+    /// Chooses the level count for a full-resolution extent.
+    pub(crate) fn level_choice(&self, width: u32, height: u32) -> LevelChoice {
         let limit = max_levels(width, height);
         let (wanted, why) = match self.levels {
             Levels::Fixed(n) => (n, format!("{n} levels as set")),

@@ -10,10 +10,13 @@ use glam::{Mat4, Vec3};
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::harness::{HostBuffer, TestEngine};
 use mssao::reference::{self, history_ao, history_depth, pack_history};
-use mssao::{Camera, Config, Error, ImageAccess, Levels, Mssao, OutputValue, Settings};
+use mssao::{Camera, Error, ImageAccess, Levels, Mssao, OutputValue, Settings};
 
 fn occlusion_settings() -> Settings {
-    Settings { temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() }
+    let mut s = Settings::default();
+    s.temporal_weight = None;
+    s.output = OutputValue::Occlusion;
+    s
 }
 
 fn sphere_on_plane() -> Vec<Prim> {
@@ -55,7 +58,14 @@ fn every_level_count_and_frame_count_allocates_within_its_reserved_pool() {
     let e = engine(130, 70);
     for levels in [1, 2, 5, 8] {
         for frames in [1, 2, 3, 8] {
-            let config = e.config(Settings { levels: Levels::Fixed(levels), ..occlusion_settings() }, frames);
+            let config = e.config(
+                {
+                    let mut s = occlusion_settings();
+                    s.levels = Levels::Fixed(levels);
+                    s
+                },
+                frames,
+            );
             let module = Mssao::new(&e.context(), &config)
                 .unwrap_or_else(|err| panic!("{levels} levels, {frames} frames in flight: {err}"));
             assert_eq!(module.levels().count, levels);
@@ -84,7 +94,11 @@ fn inputs_that_do_not_fit_and_bad_output_access_or_cameras_are_refused_without_r
         let err = module.record(cmd, &e.inputs(0, Camera { view, ..cam }, None)).unwrap_err();
         assert!(err.to_string().contains("view matrix"), "{err}");
     }
-    let temporal = Settings { temporal_weight: Some(0.5), ..occlusion_settings() };
+    let temporal = {
+        let mut s = occlusion_settings();
+        s.temporal_weight = Some(0.5);
+        s
+    };
     module.set_settings(temporal).unwrap();
     e.frame(&mut module, 0, cam, None).unwrap();
     let singular = Camera { view: Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0)), ..cam };
@@ -96,7 +110,11 @@ fn inputs_that_do_not_fit_and_bad_output_access_or_cameras_are_refused_without_r
     e.h.free_command_buffer(cmd);
 
     for access in [ImageAccess::UNDEFINED, ImageAccess::COLOR_ATTACHMENT, ImageAccess::COMPUTE_STORAGE] {
-        let config = Config { output_access: access, ..e.config(occlusion_settings(), 2) };
+        let config = {
+            let mut c = e.config(occlusion_settings(), 2);
+            c.output_access = access;
+            c
+        };
         match Mssao::new(&e.context(), &config) {
             Err(Error::InvalidSetting { name: "output_access", .. }) => {}
             Err(other) => panic!("{access:?}: wrong error {other}"),
@@ -129,7 +147,13 @@ fn a_failed_resize_or_settings_change_leaves_the_module_working_as_it_was() {
         let err = module.resize(extent).unwrap_err();
         assert!(matches!(err, Error::InvalidExtent { .. }), "{extent:?}: {err}");
     }
-    let err = module.set_settings(Settings { radius: -1.0, ..occlusion_settings() }).unwrap_err();
+    let err = module
+        .set_settings({
+            let mut s = occlusion_settings();
+            s.radius = -1.0;
+            s
+        })
+        .unwrap_err();
     assert!(matches!(err, Error::InvalidSetting { name: "radius", .. }), "{err}");
     assert_eq!(module.extent(), vk::Extent2D { width: w, height: h });
     e.frame(&mut module, 1, cam, None).unwrap();
@@ -177,7 +201,11 @@ fn recreated_input_images_are_read_even_when_their_handles_are_reused() {
 #[test]
 fn frames_in_one_command_buffer_or_unwaited_submissions_are_ordered() {
     let (w, h) = (48, 32);
-    let settings = Settings { output: OutputValue::Occlusion, ..Settings::default() };
+    let settings = {
+        let mut s = Settings::default();
+        s.output = OutputValue::Occlusion;
+        s
+    };
     let cam = |i: usize| {
         scene::camera(Vec3::new(0.1 * i as f32, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0)
     };
@@ -282,8 +310,12 @@ fn the_temporal_blend_weighs_a_planted_history_by_the_set_weight() {
     let cam = camera(w, h);
     let mut e = engine(w, h);
     for weight in [0.25, 0.6, 0.9] {
-        let settings =
-            Settings { output: OutputValue::Occlusion, temporal_weight: Some(weight), ..Settings::default() };
+        let settings = {
+            let mut s = Settings::default();
+            s.output = OutputValue::Occlusion;
+            s.temporal_weight = Some(weight);
+            s
+        };
         let mut module = e.module(settings).unwrap();
         e.frame(&mut module, 0, cam, None).unwrap();
         let current = e.read_output(&module).unwrap(); // first frame: no history blended
@@ -329,14 +361,22 @@ fn settings_move_the_output_the_way_their_definitions_say() {
     let means: Vec<f32> = [0.25, 0.5, 1.0, 2.0]
         .iter()
         .map(|&radius| {
-            let out = mean_output(&mut e, Settings { radius, ..occlusion_settings() });
+            let out = mean_output(&mut e, {
+                let mut s = occlusion_settings();
+                s.radius = radius;
+                s
+            });
             out.iter().sum::<f32>() / out.len() as f32
         })
         .collect();
     assert!(means.windows(2).all(|m| m[1] > m[0]), "mean occlusion should grow with the radius: {means:?}");
     // Accessibility is 1 - occlusion, texel by texel.
     let occlusion = mean_output(&mut e, occlusion_settings());
-    let accessibility = mean_output(&mut e, Settings { output: OutputValue::Accessibility, ..occlusion_settings() });
+    let accessibility = mean_output(&mut e, {
+        let mut s = occlusion_settings();
+        s.output = OutputValue::Accessibility;
+        s
+    });
     for (o, a) in occlusion.iter().zip(&accessibility) {
         assert!((o + a - 1.0).abs() <= 1e-3, "occlusion {o} + accessibility {a} != 1");
     }
@@ -345,7 +385,13 @@ fn settings_move_the_output_the_way_their_definitions_say() {
     // nearest child's depth); a huge one means every parent of four surface children
     // averages the middle two. Checked on chain level 1 from the children's eye depths.
     for (threshold, averages) in [(0.0, false), (1e6, true)] {
-        let mut module = e.module(Settings { depth_threshold: threshold, ..occlusion_settings() }).unwrap();
+        let mut module = e
+            .module({
+                let mut s = occlusion_settings();
+                s.depth_threshold = threshold;
+                s
+            })
+            .unwrap();
         e.frame(&mut module, 0, corner_cam, None).unwrap();
         let chain = e.read_chain(&module, 1).unwrap();
         let fc = e.constants(&module, corner_cam).unwrap();
@@ -377,7 +423,13 @@ fn the_module_is_clean_under_gpu_assisted_validation() {
     let h = mssao::harness::Harness::with_checks(&[vk::ValidationFeatureEnableEXT::GPU_ASSISTED]).unwrap();
     let (w, h_px) = (64, 48);
     let mut e = TestEngine::new(h, scene::raycast(&sphere_on_plane(), &camera(w, h_px), w, h_px, 1.0)).unwrap();
-    let mut module = e.module(Settings { output: OutputValue::Occlusion, ..Settings::default() }).unwrap();
+    let mut module = e
+        .module({
+            let mut s = Settings::default();
+            s.output = OutputValue::Occlusion;
+            s
+        })
+        .unwrap();
     let cam = camera(w, h_px);
     e.frame(&mut module, 0, cam, None).unwrap();
     e.frame(&mut module, 1, cam, Some(cam)).unwrap();
@@ -393,7 +445,13 @@ fn the_module_follows_the_layers_best_practices() {
     let (w, h_px) = (256, 256);
     let mut e = TestEngine::new(h, scene::raycast(&sphere_on_plane(), &camera(w, h_px), w, h_px, 1.0)).unwrap();
     let before = e.h.messages().len();
-    let mut module = e.module(Settings { output: OutputValue::Occlusion, ..Settings::default() }).unwrap();
+    let mut module = e
+        .module({
+            let mut s = Settings::default();
+            s.output = OutputValue::Occlusion;
+            s
+        })
+        .unwrap();
     let cam = camera(w, h_px);
     e.frame(&mut module, 0, cam, None).unwrap();
     e.frame(&mut module, 1, cam, Some(cam)).unwrap();

@@ -37,14 +37,18 @@ fn sixty_frames_in_flight_with_a_resize_are_clean_under_sync_validation() {
     let mesh = GpuMesh::new(&h, &atrium::atrium()).unwrap();
     let mut extent = vk::Extent2D { width: 96, height: 64 };
     let (mut gbuffer, mut lit) = passes(&h, extent);
-    let ctx = DeviceContext { instance: &h.instance, physical_device: h.physical_device, device };
-    let config = Config {
-        extent,
-        frames_in_flight: FRAMES_IN_FLIGHT as u32,
-        depth_format: mssao::harness::raster::DEPTH_FORMAT,
-        normal_format: Some(mssao::harness::raster::NORMAL_FORMAT),
-        output_access: ImageAccess::FRAGMENT_SAMPLED,
-        settings: Settings { timestamps: true, ..Settings::default() },
+    let ctx = DeviceContext::new(&h.instance, h.physical_device, device);
+    let config = {
+        let mut c = Config::new(extent, mssao::harness::raster::DEPTH_FORMAT);
+        c.frames_in_flight = FRAMES_IN_FLIGHT as u32;
+        c.normal_format = Some(mssao::harness::raster::NORMAL_FORMAT);
+        c.output_access = ImageAccess::FRAGMENT_SAMPLED;
+        c.settings = {
+            let mut s = Settings::default();
+            s.timestamps = true;
+            s
+        };
+        c
     };
     let mut module = Mssao::new(&ctx, &config).unwrap();
     let frames: Vec<FrameSync> = (0..FRAMES_IN_FLIGHT)

@@ -12,7 +12,10 @@ use mssao::reference::{self, GBuffer, Precision};
 use mssao::{Camera, DepthConvention, Levels, OutputValue, Settings};
 
 fn base_settings() -> Settings {
-    Settings { temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() }
+    let mut s = Settings::default();
+    s.temporal_weight = None;
+    s.output = OutputValue::Occlusion;
+    s
 }
 
 fn sphere_on_plane() -> Vec<Prim> {
@@ -100,7 +103,11 @@ fn depth_conventions_and_planes() {
         base_settings(),
     );
 
-    let reverse = Settings { depth: DepthConvention::Reverse, ..base_settings() };
+    let reverse = {
+        let mut s = base_settings();
+        s.depth = DepthConvention::Reverse;
+        s
+    };
     let cam = camera_with(eye, target, reverse_finite(1.0, aspect, 0.1, 100.0));
     let out =
         check_frame(&mut e, "reverse-Z finite far", scene::raycast(&sphere_on_plane(), &cam, w, h, 0.0), cam, reverse);
@@ -130,8 +137,11 @@ fn scale_radius_and_distance() {
     let cam = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), aspect, 0.1, 100.0);
     let g = scene::raycast(&sphere_on_plane(), &cam, w, h, 1.0);
     for radius in [1e-5, 1e-2, 1.0, 1e2, 1e5] {
-        let out =
-            check_frame(&mut e, &format!("d_max {radius}"), g.clone(), cam, Settings { radius, ..base_settings() });
+        let out = check_frame(&mut e, &format!("d_max {radius}"), g.clone(), cam, {
+            let mut s = base_settings();
+            s.radius = radius;
+            s
+        });
         if radius == 1e-5 {
             // Projects below a texel at every level: no samples, so no occlusion (and no NaN).
             assert!(out.iter().all(|&v| v == 0.0), "sub-texel radius should give 0");
@@ -168,7 +178,11 @@ fn scaled_case(scale: f32, aspect: f32) -> (Vec<Prim>, Camera, Settings) {
         .collect();
     let eye = Vec3::new(0.0, 2.0, 5.0) * scale;
     let cam = scene::camera(eye, Vec3::new(0.0, 0.5, 0.0) * scale, aspect, 0.05 * scale, 100.0 * scale);
-    let settings = Settings { radius: scale, ..base_settings() };
+    let settings = {
+        let mut s = base_settings();
+        s.radius = scale;
+        s
+    };
     (prims, cam, settings)
 }
 
@@ -187,7 +201,13 @@ fn bilateral_weights_at_zero_and_huge_exponents_and_scales() {
     let cam = cam_unit(w as f32 / h as f32);
     let g = scene::raycast(&sphere_on_plane(), &cam, w, h, 1.0);
     for (depth_exponent, depth_difference_scale) in [(0.0, 1e30), (0.0, f32::MAX), (64.0, 1e30), (64.0, 0.0)] {
-        let settings = Settings { depth_exponent, depth_difference_scale, normal_exponent: 0.0, ..base_settings() };
+        let settings = {
+            let mut s = base_settings();
+            s.depth_exponent = depth_exponent;
+            s.depth_difference_scale = depth_difference_scale;
+            s.normal_exponent = 0.0;
+            s
+        };
         let name = format!("t_z {depth_exponent}, depth difference scale {depth_difference_scale:e}");
         check_frame(&mut e, &name, g.clone(), cam, settings);
     }
@@ -206,7 +226,13 @@ fn sizes_from_one_texel_to_thousands() {
     let cam = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::ZERO, 0.6, 0.1, 100.0);
     e.gbuffer = scene::raycast(&sphere_on_plane(), &cam, 3, 5, 1.0);
     e.upload().unwrap();
-    let module = e.module(Settings { levels: Levels::Fixed(12), ..base_settings() }).unwrap();
+    let module = e
+        .module({
+            let mut s = base_settings();
+            s.levels = Levels::Fixed(12);
+            s
+        })
+        .unwrap();
     assert_eq!(module.levels().count, 4, "{}", module.levels().reason);
     module.destroy();
     common::assert_no_messages(e.finish());
@@ -260,7 +286,11 @@ fn degenerate_normals_ties_and_depth_jumps() {
 #[test]
 fn temporal_extremes_first_frame_cut_resize_poisoned_history_huge_translations() {
     let (w, h) = (48, 36);
-    let settings = Settings { output: OutputValue::Occlusion, ..Settings::default() };
+    let settings = {
+        let mut s = Settings::default();
+        s.output = OutputValue::Occlusion;
+        s
+    };
     let aspect = w as f32 / h as f32;
     let cam_at = |offset: Vec3, x: f32| {
         scene::camera(Vec3::new(x, 2.0, 5.0) + offset, Vec3::new(0.0, 0.5, 0.0) + offset, aspect, 0.1, 100.0)
@@ -393,7 +423,12 @@ mod properties {
     }
 
     fn settings_from(levels: u32, radius: f32, r_max: f32, blur: bool) -> Settings {
-        Settings { levels: Levels::Fixed(levels), radius, r_max, blur, ..base_settings() }
+        let mut s = base_settings();
+        s.levels = Levels::Fixed(levels);
+        s.radius = radius;
+        s.r_max = r_max;
+        s.blur = blur;
+        s
     }
 
     proptest! {

@@ -41,7 +41,11 @@ fn two_planes(w: u32, h: u32) -> TwoPlanes {
     ];
     let camera = scene::camera(Vec3::new(0.0, 0.2, 0.0), Vec3::new(0.0, 0.25, -2.0), 1.0, 0.01, 100.0);
     let gbuffer = scene::raycast(&prims, &camera, w, h, 1.0);
-    let settings = mssao::Settings { radius: DMAX, ..mssao::Settings::default() };
+    let settings = {
+        let mut s = mssao::Settings::default();
+        s.radius = DMAX;
+        s
+    };
     let constants = scene::cpu_frame(&settings, camera, w, h, true).unwrap();
     TwoPlanes { tracer: Tracer::new(&mesh), camera, gbuffer, constants }
 }
@@ -84,7 +88,11 @@ fn two_parallel_planes_match_the_closed_form_within_the_standard_error() {
 fn the_height_field_reference_finds_what_the_screen_shows_and_respects_its_thickness() {
     let (w, h) = (48, 48);
     let TwoPlanes { tracer, camera, gbuffer: g, constants: fc } = two_planes(w, h);
-    let settings = mssao::Settings { radius: DMAX, ..mssao::Settings::default() };
+    let settings = {
+        let mut s = mssao::Settings::default();
+        s.radius = DMAX;
+        s
+    };
     let trace = TraceSettings { radius: DMAX, rays: 256, seed: 1 };
     let gt = tracer.trace(&fc, &g, &camera, trace, &|_| {});
     let thick = HeightField::new(&fc, &g, DMAX, 16).trace(&camera, trace, &|_| {});

@@ -11,7 +11,10 @@ use mssao::reference::{self, history_ao, CpuFrame};
 use mssao::{Camera, Error, Levels, Mssao, OutputValue, Settings};
 
 fn occlusion_settings() -> Settings {
-    Settings { temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() }
+    let mut s = Settings::default();
+    s.temporal_weight = None;
+    s.output = OutputValue::Occlusion;
+    s
 }
 
 /// The floor-and-wall corner seen from the front, `size` x `size`.
@@ -134,7 +137,11 @@ fn follow_a_static_camera(
 fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut() {
     let (w, h) = (64, 48);
     let prims = scene::named_scenes().remove(3).1; // sphere on plane
-    let settings = Settings { output: OutputValue::Occlusion, ..Settings::default() };
+    let settings = {
+        let mut s = Settings::default();
+        s.output = OutputValue::Occlusion;
+        s
+    };
     let cam = |x: f32| scene::camera(Vec3::new(x, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0);
     let mut engine = common::engine(scene::raycast(&prims, &cam(0.0), w, h, 1.0));
     let mut module = engine.module(settings).unwrap();
@@ -191,7 +198,13 @@ fn rotated_samples_follow_the_reference_frame_by_frame_and_differ_between_frames
 fn rotated_samples_follow_the_reference(interleave: bool) {
     let (w, h) = (64, 48);
     let prims = scene::named_scenes().remove(3).1; // sphere on plane
-    let settings = Settings { output: OutputValue::Occlusion, rotate_samples: true, interleave, ..Settings::default() };
+    let settings = {
+        let mut s = Settings::default();
+        s.output = OutputValue::Occlusion;
+        s.rotate_samples = true;
+        s.interleave = interleave;
+        s
+    };
     let camera = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0);
     let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
     let mut module = engine.module(settings).unwrap();
@@ -216,8 +229,13 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     let (_, prims, eye, target) = scene::named_scenes().remove(4); // height field with sky
     let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
     let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
-    let settings =
-        Settings { radius: 0.3, temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() };
+    let settings = {
+        let mut s = Settings::default();
+        s.radius = 0.3;
+        s.temporal_weight = None;
+        s.output = OutputValue::Occlusion;
+        s
+    };
     let mut module = engine.module(settings).unwrap();
     let levels = module.levels().count;
     engine.frame(&mut module, 0, camera, None).unwrap();
@@ -261,20 +279,29 @@ fn bad_settings_and_inputs_give_clear_errors_and_leave_nothing_behind() {
     let mut engine = common::engine(g);
     let ctx = engine.context();
     let good = engine.config(Settings::default(), 2);
+    // `good` with one field changed (Config and Settings are non-exhaustive: no struct literals).
+    let with = |change: &dyn Fn(&mut mssao::Config)| {
+        let mut c = good;
+        change(&mut c);
+        c
+    };
+    let with_settings = |change: &dyn Fn(&mut Settings)| {
+        with(&|c| {
+            c.settings = Settings::default();
+            change(&mut c.settings)
+        })
+    };
     let cases: Vec<(mssao::Config, &str)> = vec![
-        (mssao::Config { extent: vk::Extent2D { width: 0, height: 32 }, ..good }, "extent"),
-        (mssao::Config { depth_format: vk::Format::R8_UNORM, ..good }, "depth format"),
-        (mssao::Config { normal_format: Some(vk::Format::R32_SFLOAT), ..good }, "normal format"),
-        (mssao::Config { frames_in_flight: 0, ..good }, "frames_in_flight"),
-        (mssao::Config { settings: Settings { radius: -1.0, ..Settings::default() }, ..good }, "radius"),
-        (mssao::Config { settings: Settings { r_max: 20.0, ..Settings::default() }, ..good }, "r_max"),
-        (mssao::Config { settings: Settings { radius: f32::NAN, ..Settings::default() }, ..good }, "radius"),
-        (
-            mssao::Config { settings: Settings { temporal_weight: Some(1.0), ..Settings::default() }, ..good },
-            "temporal_weight",
-        ),
-        (mssao::Config { settings: Settings { levels: Levels::Fixed(0), ..Settings::default() }, ..good }, "levels"),
-        (mssao::Config { settings: Settings { finest_samples: 33, ..Settings::default() }, ..good }, "finest_samples"),
+        (with(&|c| c.extent = vk::Extent2D { width: 0, height: 32 }), "extent"),
+        (with(&|c| c.depth_format = vk::Format::R8_UNORM), "depth format"),
+        (with(&|c| c.normal_format = Some(vk::Format::R32_SFLOAT)), "normal format"),
+        (with(&|c| c.frames_in_flight = 0), "frames_in_flight"),
+        (with_settings(&|s| s.radius = -1.0), "radius"),
+        (with_settings(&|s| s.r_max = 20.0), "r_max"),
+        (with_settings(&|s| s.radius = f32::NAN), "radius"),
+        (with_settings(&|s| s.temporal_weight = Some(1.0)), "temporal_weight"),
+        (with_settings(&|s| s.levels = Levels::Fixed(0)), "levels"),
+        (with_settings(&|s| s.finest_samples = 33), "finest_samples"),
     ];
     for (config, what) in cases {
         let err = mssao::Mssao::new(&ctx, &config).err().unwrap_or_else(|| panic!("{what}: accepted"));
@@ -307,17 +334,25 @@ fn memory_stays_within_16_bytes_per_pixel_and_levels_clamp_to_the_extent() {
     let g = corner_gbuffer(8);
     let engine = common::engine(g);
     let ctx = engine.context();
-    let config =
-        mssao::Config { extent: vk::Extent2D { width: 1920, height: 1080 }, ..engine.config(Settings::default(), 3) };
+    let config = {
+        let mut c = engine.config(Settings::default(), 3);
+        c.extent = vk::Extent2D { width: 1920, height: 1080 };
+        c
+    };
     let module = mssao::Mssao::new(&ctx, &config).unwrap();
     let per_pixel = module.memory_bytes() as f64 / (1920.0 * 1080.0);
     eprintln!("1920x1080, 5 levels: {} bytes, {per_pixel:.2} per pixel", module.memory_bytes());
     assert!(per_pixel <= 16.0, "{per_pixel} bytes per pixel");
     module.destroy();
 
-    let config = mssao::Config {
-        settings: Settings { levels: Levels::Fixed(9), ..Settings::default() },
-        ..engine.config(Settings::default(), 1)
+    let config = {
+        let mut c = engine.config(Settings::default(), 1);
+        c.settings = {
+            let mut s = Settings::default();
+            s.levels = Levels::Fixed(9);
+            s
+        };
+        c
     };
     let module = mssao::Mssao::new(&ctx, &config).unwrap();
     assert_eq!(module.levels().count, 4, "an 8x8 image allows 8, 4, 2, 1: {}", module.levels().reason);
@@ -334,7 +369,13 @@ fn changing_settings_respecialises_the_passes() {
     engine.frame(&mut module, 0, camera, None).unwrap();
     // Blur off, 8 finest samples, 3 levels: pipelines and images are rebuilt, and the output
     // follows the reference for the new settings.
-    let changed = Settings { blur: false, finest_samples: 8, levels: Levels::Fixed(3), ..occlusion_settings() };
+    let changed = {
+        let mut s = occlusion_settings();
+        s.blur = false;
+        s.finest_samples = 8;
+        s.levels = Levels::Fixed(3);
+        s
+    };
     module.set_settings(changed).unwrap();
     assert_eq!(module.levels().count, 3);
     engine.frame(&mut module, 1, camera, None).unwrap();
@@ -344,8 +385,17 @@ fn changing_settings_respecialises_the_passes() {
     let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
     assert!(diff <= 1e-3, "after set_settings the output differs from the reference by {diff}");
     for refused in [
-        Settings { finest_samples: 33, ..changed },
-        Settings { finest_samples: 0, levels: Levels::Fixed(1), ..changed },
+        {
+            let mut s = changed;
+            s.finest_samples = 33;
+            s
+        },
+        {
+            let mut s = changed;
+            s.finest_samples = 0;
+            s.levels = Levels::Fixed(1);
+            s
+        },
     ] {
         assert!(matches!(module.set_settings(refused), Err(Error::InvalidSetting { .. })), "{refused:?}");
     }
@@ -429,7 +479,12 @@ fn both_estimators_follow_the_definition_on_a_plane_a_corner_and_a_step() {
         let floor_normal = glam::Mat3::from_mat4(cam.view) * Vec3::Y;
         let mut report = Vec::new();
         for estimator in [mssao::Estimator::Published, mssao::Estimator::Horizon] {
-            let settings = Settings { estimator, radius: d_max, ..occlusion_settings() };
+            let settings = {
+                let mut s = occlusion_settings();
+                s.estimator = estimator;
+                s.radius = d_max;
+                s
+            };
             let mut module = engine.module(settings).unwrap();
             engine.frame(&mut module, 0, *cam, None).unwrap();
             let out = engine.read_output(&module).unwrap();

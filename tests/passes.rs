@@ -14,11 +14,16 @@ const W: u32 = 77; // odd sizes: every level rounds up
 const H: u32 = 53;
 
 fn settings() -> Settings {
-    Settings { temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() }
+    let mut s = Settings::default();
+    s.temporal_weight = None;
+    s.output = OutputValue::Occlusion;
+    s
 }
 
 fn with_samples(finest_samples: u32) -> Settings {
-    Settings { finest_samples, ..settings() }
+    let mut s = settings();
+    s.finest_samples = finest_samples;
+    s
 }
 
 /// Largest |a - b| and where.
@@ -129,9 +134,17 @@ fn zero_eight_and_thirty_two_finest_samples_match_the_cpu_reference() {
 
 #[test]
 fn interleaved_coarse_sampling_matches_the_cpu_reference_for_both_estimators() {
-    let interleaved = Settings { interleave: true, ..settings() };
+    let interleaved = {
+        let mut s = settings();
+        s.interleave = true;
+        s
+    };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, interleaved);
-    let horizon = Settings { estimator: mssao::Estimator::Horizon, ..interleaved };
+    let horizon = {
+        let mut s = interleaved;
+        s.estimator = mssao::Estimator::Horizon;
+        s
+    };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, horizon);
 }
 
@@ -141,14 +154,29 @@ fn interleaved_coarse_sampling_matches_the_cpu_reference_for_both_estimators() {
 fn the_interleaved_parities_partition_the_grid() {
     let camera = scene::camera(glam::Vec3::new(0.0, 1.0, 3.0), glam::Vec3::ZERO, 1.0, 0.1, 100.0);
     for r_max in [1.0, 2.5, 3.0, 5.0, 8.0] {
-        let full = Settings { r_max, ..settings() };
+        let full = {
+            let mut s = settings();
+            s.r_max = r_max;
+            s
+        };
         // The odd offsets -largest..=largest, largest the largest odd integer not above r_max.
         let largest = (r_max as usize - 1) | 1;
         let per_axis = largest + 1;
         let fc = scene::cpu_frame(&full, camera, W, H, false).unwrap();
         let mut whole = reference::grid_offsets(&fc, [0, 0]);
         assert_eq!(whole.len(), per_axis * per_axis, "r_max {r_max}: the whole grid");
-        let fc = scene::cpu_frame(&Settings { interleave: true, ..full }, camera, W, H, false).unwrap();
+        let fc = scene::cpu_frame(
+            &{
+                let mut s = full;
+                s.interleave = true;
+                s
+            },
+            camera,
+            W,
+            H,
+            false,
+        )
+        .unwrap();
         // Dealt out in turn per axis: parity 0 takes the first, third, ... offset.
         let share = |parity: i32| if parity == 0 { per_axis.div_ceil(2) } else { per_axis / 2 };
         let mut dealt: Vec<[i32; 2]> = Vec::new();
@@ -165,7 +193,12 @@ fn the_interleaved_parities_partition_the_grid() {
 
 #[test]
 fn fractional_bilateral_exponents_match_the_cpu_reference() {
-    let fractional = Settings { depth_exponent: 15.5, normal_exponent: 7.25, ..settings() };
+    let fractional = {
+        let mut s = settings();
+        s.depth_exponent = 15.5;
+        s.normal_exponent = 7.25;
+        s
+    };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, fractional);
 }
 
@@ -180,7 +213,14 @@ fn integer_and_fractional_bilateral_exponents_agree() {
     let mut engine = common::engine(scene::raycast(&prims, &camera, W, H, 1.0));
     let mut outputs = Vec::new();
     for (depth_exponent, normal_exponent) in [(16.0, 8.0), (16.001, 8.001), (3.0, 5.0), (3.001, 4.999)] {
-        let mut module = engine.module(Settings { depth_exponent, normal_exponent, ..settings() }).unwrap();
+        let mut module = engine
+            .module({
+                let mut s = settings();
+                s.depth_exponent = depth_exponent;
+                s.normal_exponent = normal_exponent;
+                s
+            })
+            .unwrap();
         engine.frame(&mut module, 0, camera, None).unwrap();
         outputs.push(engine.read_output(&module).unwrap());
         module.destroy();
@@ -196,27 +236,33 @@ fn integer_and_fractional_bilateral_exponents_agree() {
 
 #[test]
 fn the_horizon_estimator_matches_the_cpu_reference_with_given_and_reconstructed_normals() {
-    let horizon = Settings { estimator: mssao::Estimator::Horizon, ..settings() };
+    let horizon = {
+        let mut s = settings();
+        s.estimator = mssao::Estimator::Horizon;
+        s
+    };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, horizon);
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, horizon);
-    compare_all_passes(
-        vk::Format::D32_SFLOAT,
-        vk::Format::R16G16B16A16_SFLOAT,
-        true,
-        Settings { finest_samples: 8, ..horizon },
-    );
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, {
+        let mut s = horizon;
+        s.finest_samples = 8;
+        s
+    });
     // Inner discs of one and of twelve offsets, and the rows' disc bounds at other radii.
     for r_max in [3.0, 8.0] {
-        compare_all_passes(
-            vk::Format::D32_SFLOAT,
-            vk::Format::R16G16B16A16_SFLOAT,
-            true,
-            Settings { r_max, ..horizon },
-        );
+        compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, {
+            let mut s = horizon;
+            s.r_max = r_max;
+            s
+        });
     }
     // No finest samples: level 1's ring starts at the receiver (fails if the shader keeps its
     // inner disc, which the finest pass then does not cover).
-    let no_finest = Settings { finest_samples: 0, ..horizon };
+    let no_finest = {
+        let mut s = horizon;
+        s.finest_samples = 0;
+        s
+    };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, no_finest);
 }
 

@@ -133,12 +133,13 @@ fn on_a_concave_sphere_interior_the_horizon_estimator_meets_the_closed_form() {
     for radius_over_dmax in [1.5f32, 3.0, 6.0] {
         let camera = scene::camera(Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.0, 0.0, -1.0), 1.0, 0.01, 100.0);
         let g = scene::raycast(&[Prim::Sphere { center: Vec3::ZERO, radius: radius_over_dmax }], &camera, w, h, 1.0);
-        let settings = |estimator| mssao::Settings {
-            radius: 1.0,
-            estimator,
-            output: mssao::OutputValue::Occlusion,
-            temporal_weight: None,
-            ..mssao::Settings::default()
+        let settings = |estimator| {
+            let mut s = mssao::Settings::default();
+            s.radius = 1.0;
+            s.estimator = estimator;
+            s.output = mssao::OutputValue::Occlusion;
+            s.temporal_weight = None;
+            s
         };
         let closed_form = 1.0 / (8.0 * radius_over_dmax * radius_over_dmax);
         // The centre of the image, away from where the border cuts the samples short.
@@ -271,7 +272,11 @@ fn sao_keeps_its_taps_per_pixel_flat_and_reads_coarser_levels_as_the_radius_grow
     let extent = ash::vk::Extent2D { width: SIZE.0, height: SIZE.1 };
     let mut previous_level = -1.0;
     for scale in [1.0f32, 4.0, 16.0] {
-        let settings = mssao::Settings { radius: scale, ..mssao::Settings::default() };
+        let settings = {
+            let mut s = mssao::Settings::default();
+            s.radius = scale;
+            s
+        };
         let fc = FrameConstants::new(&settings, extent, &engine.inputs(0, camera, None), FrameSequence::FIRST).unwrap();
         let stats = sao_tap_statistics(&fc, &engine.gbuffer, peer).unwrap();
         let times = (0..3).map(|_| peers.run(&engine.h, &fc, peer).unwrap().raw).fold(f64::INFINITY, f64::min);

@@ -204,65 +204,111 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// The MSSAO sweep: (label, settings) at the scene's radius.
 fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
-    let base = Settings {
-        radius,
-        temporal_weight: None,
-        output: OutputValue::Occlusion,
-        timestamps: true,
-        ..Settings::default()
+    let base = {
+        let mut s = Settings::default();
+        s.radius = radius;
+        s.temporal_weight = None;
+        s.output = OutputValue::Occlusion;
+        s.timestamps = true;
+        s
     };
     if quick {
         return vec![
-            ("levels 1".into(), Settings { levels: Levels::Fixed(1), ..base }),
+            ("levels 1".into(), {
+                let mut s = base;
+                s.levels = Levels::Fixed(1);
+                s
+            }),
             ("levels 5 (default)".into(), base),
         ];
     }
     let mut out: Vec<(String, Settings)> = (1..=6)
         .map(|l| {
-            (
-                format!("levels {l}{}", if l == 5 { " (default)" } else { "" }),
-                Settings { levels: Levels::Fixed(l), ..base },
-            )
+            (format!("levels {l}{}", if l == 5 { " (default)" } else { "" }), {
+                let mut s = base;
+                s.levels = Levels::Fixed(l);
+                s
+            })
         })
         .collect();
     for r_max in [3.0, 8.0] {
-        out.push((format!("levels 5, r_max {r_max}"), Settings { r_max, ..base }));
+        out.push((format!("levels 5, r_max {r_max}"), {
+            let mut s = base;
+            s.r_max = r_max;
+            s
+        }));
     }
-    out.push(("levels 5, no blur".into(), Settings { blur: false, ..base }));
+    out.push(("levels 5, no blur".into(), {
+        let mut s = base;
+        s.blur = false;
+        s
+    }));
     for finest_samples in [8, 32] {
-        out.push((format!("levels 5, {finest_samples} finest samples"), Settings { finest_samples, ..base }));
+        out.push((format!("levels 5, {finest_samples} finest samples"), {
+            let mut s = base;
+            s.finest_samples = finest_samples;
+            s
+        }));
     }
     // Candidates for the presets, and the presets themselves.
     for (levels, finest_samples) in [(4, 8), (6, 8)] {
-        let settings = Settings { levels: Levels::Fixed(levels), finest_samples, ..base };
+        let settings = {
+            let mut s = base;
+            s.levels = Levels::Fixed(levels);
+            s.finest_samples = finest_samples;
+            s
+        };
         out.push((format!("levels {levels}, {finest_samples} finest samples"), settings));
     }
     for (name, preset) in [("Low", Preset::Low), ("Medium", Preset::Medium), ("High", Preset::High)] {
-        let settings = Settings {
-            temporal_weight: None,
-            output: OutputValue::Occlusion,
-            timestamps: true,
-            ..Settings::preset(preset, radius)
+        let settings = {
+            let mut s = Settings::preset(preset, radius);
+            s.temporal_weight = None;
+            s.output = OutputValue::Occlusion;
+            s.timestamps = true;
+            s
         };
         out.push((format!("preset {name}"), settings));
         // The horizon estimator with the preset's settings, whatever the preset holds.
-        out.push((format!("Horizon, preset {name}"), Settings { estimator: Estimator::Horizon, ..settings }));
+        out.push((format!("Horizon, preset {name}"), {
+            let mut s = settings;
+            s.estimator = Estimator::Horizon;
+            s
+        }));
     }
     // Interleaved sampling of the coarse grid (Settings::interleave), and cheaper finest disks.
-    let interleaved = Settings { interleave: true, ..base };
+    let interleaved = {
+        let mut s = base;
+        s.interleave = true;
+        s
+    };
     out.push(("levels 5, interleaved".into(), interleaved));
     // (The presets Low and Medium are 5 levels, interleaved, r_max 5 with no finest samples and
     // r_max 8 with 4.)
     for (levels, r_max, finest_samples) in
         [(5, 5.0, 8), (6, 5.0, 8), (5, 8.0, 8), (5, 5.0, 4), (4, 5.0, 4), (5, 8.0, 0)]
     {
-        let settings = Settings { levels: Levels::Fixed(levels), r_max, finest_samples, ..interleaved };
+        let settings = {
+            let mut s = interleaved;
+            s.levels = Levels::Fixed(levels);
+            s.r_max = r_max;
+            s.finest_samples = finest_samples;
+            s
+        };
         out.push((format!("levels {levels}, r_max {r_max}, {finest_samples} finest samples, interleaved"), settings));
     }
     // The horizon estimator (Settings::estimator) beside the published default.
-    let horizon = Settings { estimator: Estimator::Horizon, ..base };
+    let horizon = {
+        let mut s = base;
+        s.estimator = Estimator::Horizon;
+        s
+    };
     out.push(("horizon, levels 5".into(), horizon));
-    out.push(("horizon, levels 5, 4 finest samples".into(), Settings { finest_samples: 4, ..horizon }));
+    out.push(("horizon, levels 5, 4 finest samples".into(), {
+        let mut s = horizon;
+        s.finest_samples = 4;
+        s
+    }));
     out
 }
 
@@ -642,11 +688,16 @@ fn study_scene(
     // Storage precision of the intermediates: the GPU stores them as f16; the CPU reference
     // runs the default configuration with f16 and with f32 storage on the same G-buffer.
     let (radius, gt) = main_truth.expect("at least one radius scale");
-    let default_settings =
-        Settings { radius, temporal_weight: None, output: OutputValue::Occlusion, ..Settings::default() };
+    let default_settings = {
+        let mut s = Settings::default();
+        s.radius = radius;
+        s.temporal_weight = None;
+        s.output = OutputValue::Occlusion;
+        s
+    };
     let levels = match default_settings.levels {
         Levels::Fixed(l) => l,
-        Levels::Auto { .. } => 5,
+        _ => 5,
     };
     let constants_inputs = gbuffer.inputs(0, camera, None);
     let precision_fc = CpuFrame::new(&default_settings, extent, &constants_inputs, FrameSequence::FIRST)?;
@@ -728,8 +779,16 @@ fn evaluate_radius(
     let extent = gbuffer.depth.extent;
     let (w, h) = (extent.width, extent.height);
     let constants_inputs = gbuffer.inputs(0, *camera, None);
-    let fc =
-        CpuFrame::new(&Settings { radius, ..Settings::default() }, extent, &constants_inputs, FrameSequence::FIRST)?;
+    let fc = CpuFrame::new(
+        &{
+            let mut s = Settings::default();
+            s.radius = radius;
+            s
+        },
+        extent,
+        &constants_inputs,
+        FrameSequence::FIRST,
+    )?;
     let surface = g.surface_mask(&fc);
     let start = std::time::Instant::now();
     let label = format!("radius {radius}");
@@ -776,7 +835,7 @@ fn evaluate_radius(
         output::write_png_gray(&dir.join("ground-truth.png"), w, h, &accessibility)?;
     }
 
-    let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
+    let ctx = DeviceContext::new(&harness.instance, harness.physical_device, device);
     let mut configs = configurations(radius, args.quick);
     if !args.only.is_empty() {
         configs.retain(|(label, _)| args.only.iter().any(|part| label.contains(part.as_str())));

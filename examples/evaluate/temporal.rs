@@ -98,13 +98,25 @@ pub fn temporal_study(
     let (w, h) = (extent.width, extent.height);
     // The Medium preset: 4 finest samples and an interleaved grid, where rotating them has
     // samples to add.
-    let on = Settings { output: OutputValue::Occlusion, ..Settings::preset(Preset::Medium, radius) };
+    let on = {
+        let mut s = Settings::preset(Preset::Medium, radius);
+        s.output = OutputValue::Occlusion;
+        s
+    };
     let filters = [
         ("Medium, temporal on (weight 0.6)", on),
-        ("Medium, temporal on, rotated samples", Settings { rotate_samples: true, ..on }),
-        ("Medium, temporal off", Settings { temporal_weight: None, ..on }),
+        ("Medium, temporal on, rotated samples", {
+            let mut s = on;
+            s.rotate_samples = true;
+            s
+        }),
+        ("Medium, temporal off", {
+            let mut s = on;
+            s.temporal_weight = None;
+            s
+        }),
     ];
-    let ctx = DeviceContext { instance: &harness.instance, physical_device: harness.physical_device, device };
+    let ctx = DeviceContext::new(&harness.instance, harness.physical_device, device);
     let mut modules = Vec::new();
     for (_, settings) in filters {
         modules.push(Mssao::new(&ctx, &mssao::harness::raster::module_config(extent, settings))?);
@@ -132,7 +144,11 @@ pub fn temporal_study(
         }
         let g = gbuffer.read_back(harness)?;
         let fc = CpuFrame::new(
-            &Settings { radius, ..Settings::default() },
+            &{
+                let mut s = Settings::default();
+                s.radius = radius;
+                s
+            },
             extent,
             &gbuffer.inputs(0, camera, None),
             FrameSequence::FIRST,

@@ -183,7 +183,9 @@ impl Running {
 
     /// The module's settings: the preset at the radius, with the chosen estimator.
     fn settings(&self) -> Settings {
-        Settings { estimator: self.estimator, ..Settings::preset(self.preset, self.radius) }
+        let mut s = Settings::preset(self.preset, self.radius);
+        s.estimator = self.estimator;
+        s
     }
 
     /// A key press: a toggle, or (held) a movement key.
@@ -212,7 +214,8 @@ impl Running {
             KeyCode::KeyX => {
                 self.estimator = match self.estimator {
                     Estimator::Published => Estimator::Horizon,
-                    Estimator::Horizon => Estimator::Published,
+                    // Estimators added later cycle back to the published one.
+                    _ => Estimator::Published,
                 };
                 self.renderer.set_settings(self.settings())?;
                 println!("key X: estimator {:?}", self.estimator);

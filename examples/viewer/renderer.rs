@@ -186,24 +186,21 @@ impl Renderer {
         )?;
         let mesh = GpuMesh::new(&harness, &view.mesh)?;
         let targets = Targets::new(&harness, swapchain.extent)?;
-        let settings = Settings { timestamps: true, ..settings };
-        let ctx = DeviceContext {
-            instance: &harness.instance,
-            physical_device: harness.physical_device,
-            device: &harness.device,
+        let settings = {
+            let mut s = settings;
+            s.timestamps = true;
+            s
         };
+        let ctx = DeviceContext::new(&harness.instance, harness.physical_device, &harness.device);
         // As the README's integration snippet: the G-buffer's formats, read by a fragment shader.
-        let module = Mssao::new(
-            &ctx,
-            &Config {
-                extent: swapchain.extent,
-                frames_in_flight: FRAMES_IN_FLIGHT as u32,
-                depth_format: DEPTH_FORMAT,
-                normal_format: Some(NORMAL_FORMAT),
-                output_access: ImageAccess::FRAGMENT_SAMPLED,
-                settings,
-            },
-        )?;
+        let module = Mssao::new(&ctx, &{
+            let mut c = Config::new(swapchain.extent, DEPTH_FORMAT);
+            c.frames_in_flight = FRAMES_IN_FLIGHT as u32;
+            c.normal_format = Some(NORMAL_FORMAT);
+            c.output_access = ImageAccess::FRAGMENT_SAMPLED;
+            c.settings = settings;
+            c
+        })?;
         let mut slots = Vec::with_capacity(FRAMES_IN_FLIGHT);
         for _ in 0..FRAMES_IN_FLIGHT {
             let cmd = harness.allocate_command_buffer()?;
@@ -273,7 +270,11 @@ impl Renderer {
     /// Applies new module settings (a preset) once the frames in flight are done with it.
     pub fn set_settings(&mut self, settings: Settings) -> Result<(), mssao::Error> {
         self.wait_for_frames()?;
-        let settings = Settings { timestamps: true, ..settings };
+        let settings = {
+            let mut s = settings;
+            s.timestamps = true;
+            s
+        };
         self.module.set_settings(settings)?;
         self.settings = settings;
         self.forget_timings();

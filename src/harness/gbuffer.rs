@@ -189,7 +189,7 @@ impl TestEngine {
 
     /// The device context of the harness.
     pub fn context(&self) -> DeviceContext<'_> {
-        DeviceContext { instance: &self.h.instance, physical_device: self.h.physical_device, device: &self.h.device }
+        DeviceContext::new(&self.h.instance, self.h.physical_device, &self.h.device)
     }
 
     /// A module for this G-buffer with two frames in flight.

@@ -3,7 +3,7 @@
 //! from a graphics pass (D16_UNORM reverse-Z depth, world-space normals in
 //! A2B10G10R10_UNORM_PACK32: neither is the harness's format), three frames in flight, the
 //! module recorded after the G-buffer pass, and a fragment pass that samples the AO into a
-//! colour image. After a few frames it reads that image back and checks that the AO is neither
+//! colour image, with the module's objects named through VK_EXT_debug_utils. After a few frames it reads that image back and checks that the AO is neither
 //! all open nor all occluded. Exits non-zero on any failure.
 
 use ash::vk;
@@ -299,7 +299,9 @@ fn run() -> Res<String> {
         physical_device,
         device,
     };
-    let result = frames(&gpu, queue_family);
+    // The engine enabled VK_EXT_debug_utils, so the module names its objects.
+    let names = ash::ext::debug_utils::Device::new(&gpu.instance, &gpu.device);
+    let result = frames(&gpu, &names, queue_family);
     unsafe {
         // Destroying the device while the messenger listens reports anything leaked.
         gpu.device.destroy_device(None);
@@ -310,7 +312,7 @@ fn run() -> Res<String> {
 }
 
 /// Everything between device creation and destruction; destroys what it made.
-fn frames(gpu: &Gpu, queue_family: u32) -> Res<String> {
+fn frames(gpu: &Gpu, names: &ash::ext::debug_utils::Device, queue_family: u32) -> Res<String> {
     let d = &gpu.device;
     let queue = unsafe { d.get_device_queue(queue_family, 0) };
     let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
@@ -421,21 +423,18 @@ fn frames(gpu: &Gpu, queue_family: u32) -> Res<String> {
         .collect::<Result<_, _>>()?;
 
     // The module, as the README shows.
-    let ctx = DeviceContext { instance: &gpu.instance, physical_device: gpu.physical_device, device: d };
+    let ctx = DeviceContext::new(&gpu.instance, gpu.physical_device, d).with_debug_utils(names);
     let mut settings = Settings::preset(Preset::Medium, 1.5);
     settings.depth = DepthConvention::Reverse;
     settings.normals = NormalSpace::World;
-    let mut ao = Mssao::new(
-        &ctx,
-        &Config {
-            extent: EXTENT,
-            frames_in_flight: FRAMES_IN_FLIGHT as u32,
-            depth_format: DEPTH_FORMAT,
-            normal_format: Some(NORMAL_FORMAT),
-            output_access: ImageAccess::FRAGMENT_SAMPLED,
-            settings,
-        },
-    )?;
+    let mut ao = Mssao::new(&ctx, &{
+        let mut c = Config::new(EXTENT, DEPTH_FORMAT);
+        c.frames_in_flight = FRAMES_IN_FLIGHT as u32;
+        c.normal_format = Some(NORMAL_FORMAT);
+        c.output_access = ImageAccess::FRAGMENT_SAMPLED;
+        c.settings = settings;
+        c
+    })?;
 
     let result = (|| -> Res<String> {
         let mut previous = None;
