@@ -3,7 +3,7 @@
 // a twin with the same name in src/reference/ (the CPU reference).
 
 // Mirrors `FrameConstants` in src/frame.rs (std140): the two matrices, then one scalar per
-// quantity in rows of four.
+// quantity in rows of four. tests/interface.rs checks the two agree in order, offset and type.
 layout(set = 0, binding = 0, std140) uniform Frame {
     mat4 reproject;                // current eye space -> previous clip space
     mat4 normal_to_view;           // engine normal space -> eye space (upper 3x3)
@@ -41,7 +41,10 @@ layout(set = 0, binding = 0, std140) uniform Frame {
 // compiled in rather than tested at run time. ShaderVariant in src/passes/mod.rs holds their
 // values, for the pipelines and the CPU reference alike.
 layout(constant_id = 0) const int FINEST_SAMPLES = 16;
-layout(constant_id = 1) const int NORMAL_ENCODING = 0; // 0 signed, 1 unorm (* 2 - 1), 2 from depth
+layout(constant_id = 1) const int NORMAL_ENCODING = 0; // NormalEncoding in src/passes/mod.rs
+const int NORMAL_ENCODING_SIGNED = 0;     // float or snorm: stored as they are
+const int NORMAL_ENCODING_UNORM = 1;      // unorm: n * 2 - 1
+const int NORMAL_ENCODING_FROM_DEPTH = 2; // no normal image: reconstructed from depth
 layout(constant_id = 2) const bool BLUR = true;
 layout(constant_id = 3) const bool TEMPORAL = true;
 layout(constant_id = 4) const int ESTIMATOR = 0; // 0 published, 1 horizon (Settings::estimator)
@@ -167,12 +170,18 @@ float bilateral_weight(float d, vec3 n, float dk, vec3 nk) {
     return exp2(-frame.depth_exponent * log2(depth_term) + frame.normal_exponent * log2(normal_term));
 }
 
+// The falloff rho(d) = max(0, 1 - d^2 / d_max^2) of an occluder at squared distance dist2,
+// given 1 / d_max^2 (a product per sample). Its one definition (twin: reference::ao::falloff).
+float falloff(float dist2, float inv_radius2) {
+    return max(0.0, 1.0 - dist2 * inv_radius2);
+}
+
 // The contribution of an occluder at offset v from a surface point with normal n:
-// rho(|v|) * max(0, n . v / |v|), with rho(d) = 1 - min(1, d^2 / d_max^2). A zero offset
-// contributes 0 (the clamp keeps inversesqrt finite).
+// rho(|v|) * max(0, n . v / |v|). A zero offset contributes 0 (the clamp keeps inversesqrt
+// finite).
 float occlusion_term(vec3 n, vec3 v) {
     float dist2 = max(dot(v, v), 1e-30);
-    return max(0.0, dot(n, v)) * inversesqrt(dist2) * max(0.0, 1.0 - dist2 / (frame.radius * frame.radius));
+    return max(0.0, dot(n, v)) * inversesqrt(dist2) * falloff(dist2, 1.0 / (frame.radius * frame.radius));
 }
 
 // Projected radius of influence in pixels of a level of scale `scale`, at eye depth d, capped.

@@ -30,7 +30,7 @@ shared uint group_nearest;
 void read_engine(ivec2 p, out float d, out vec3 n) {
     ivec2 extent = ivec2(pc.src_extent);
     d = engine_depth_at(p, extent);
-    n = engine_normal_at(p, NORMAL_ENCODING == 2 ? (d > 0.0 ? d : 1.0) : max(d, 1.0), extent);
+    n = engine_normal_at(p, NORMAL_ENCODING == NORMAL_ENCODING_FROM_DEPTH ? (d > 0.0 ? d : 1.0) : max(d, 1.0), extent);
 }
 
 // Writes the chain texel p, and takes its depth into the workgroup's nearest.

@@ -12,7 +12,7 @@ float engine_depth_at(ivec2 q, ivec2 extent) {
 // camera from depth d), or, without a normal image, reconstructed from the depths of q's four
 // neighbours, those outside the image counting as sky.
 vec3 engine_normal_at(ivec2 q, float d, ivec2 extent) {
-    if (NORMAL_ENCODING == 2) {
+    if (NORMAL_ENCODING == NORMAL_ENCODING_FROM_DEPTH) {
         float l = q.x > 0 ? engine_depth_at(q - ivec2(1, 0), extent) : 0.0;
         float r = q.x + 1 < extent.x ? engine_depth_at(q + ivec2(1, 0), extent) : 0.0;
         float u = q.y > 0 ? engine_depth_at(q - ivec2(0, 1), extent) : 0.0;
@@ -20,6 +20,6 @@ vec3 engine_normal_at(ivec2 q, float d, ivec2 extent) {
         return normal_from_depths(q, d, l, r, u, dn);
     }
     vec3 raw = texelFetch(engine_normal, clamp(q, ivec2(0), extent - 1), 0).xyz;
-    if (NORMAL_ENCODING == 1) raw = raw * 2.0 - 1.0;
+    if (NORMAL_ENCODING == NORMAL_ENCODING_UNORM) raw = raw * 2.0 - 1.0;
     return safe_normal(mat3(frame.normal_to_view) * raw, eye_position(q, 1u, d));
 }

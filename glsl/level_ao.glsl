@@ -76,14 +76,14 @@ Horizon horizon_start(vec3 n) {
 void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, float ring) {
     float dist2 = max(dot(v, v), 1e-30);
     float elevation = max(0.0, dot(n, v));
-    float falloff = max(0.0, 1.0 - dist2 * h.inv_radius2);
-    float u = (surface && falloff > 0.0) ? elevation * elevation / dist2 : 0.0; // sin^2 alpha
+    float rho = falloff(dist2, h.inv_radius2);
+    float u = (surface && rho > 0.0) ? elevation * elevation / dist2 : 0.0; // sin^2 alpha
     float ea = dot(v, h.e1), eb = dot(v, h.e2);
     float octant = (ea >= 0.0 ? 0.0 : 1.0) + (eb >= 0.0 ? 0.0 : 2.0) + (abs(ea) < abs(eb) ? 4.0 : 0.0);
     bvec4 flat_octant = equal(vec4(octant), vec4(0.0, 1.0, 2.0, 3.0));
     bvec4 steep_octant = equal(vec4(octant), vec4(4.0, 5.0, 6.0, 7.0));
     bool in_ring = mask != 0.0 && ring != 0.0, in_inner = mask != 0.0 && ring == 0.0;
-    float occlusion = in_ring ? falloff * u : -1.0, top = in_ring ? u : 0.0, inner = in_inner ? u : 0.0;
+    float occlusion = in_ring ? rho * u : -1.0, top = in_ring ? u : 0.0, inner = in_inner ? u : 0.0;
     h.occlusion = mix(h.occlusion, max(h.occlusion, vec4(occlusion)), flat_octant);
     h.top = mix(h.top, max(h.top, vec4(top)), flat_octant);
     h.inner = mix(h.inner, max(h.inner, vec4(inner)), flat_octant);

@@ -80,7 +80,8 @@ impl Projection {
 }
 
 /// Mirrors `uniform Frame` of `glsl/common.glsl` (std140): the two matrices, then one scalar
-/// per quantity in rows of four. Only what a shader or the CPU reference reads at run time; the
+/// per quantity in rows of four. `tests/interface.rs` fails when the two disagree in order,
+/// offset or type: a new constant is a field here, its line there and its use. Only what a shader or the CPU reference reads at run time; the
 /// options compiled into the pipelines are [`crate::passes::ShaderVariant`]'s.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

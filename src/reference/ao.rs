@@ -21,10 +21,11 @@ pub fn poisson_disk() -> &'static [Vec2] {
     })
 }
 
-/// The falloff rho(d) = 1 - min(1, d^2 / d_max^2).
+/// The falloff rho(d) = max(0, 1 - d^2 / d_max^2) at squared distance `dist2`, as a product
+/// with 1 / d_max^2 (twin of `falloff` in glsl/common.glsl): its one definition here.
 pub fn falloff(fc: &CpuFrame, dist2: f32) -> f32 {
     let radius = fc.constants.radius;
-    1.0 - (dist2 / (radius * radius)).min(1.0)
+    (1.0 - dist2 * (1.0 / (radius * radius))).max(0.0)
 }
 
 /// Projected radius of influence in texels of a level of `scale` at eye depth `d`, capped.
@@ -37,7 +38,8 @@ pub fn horizon(fc: &CpuFrame) -> bool {
     fc.variant.estimator == crate::Estimator::Horizon
 }
 
-/// Azimuth sectors of the horizon estimator (`HORIZON_SECTORS` in `glsl/level_ao.glsl`).
+/// Azimuth sectors of the horizon estimator: the eight octants of `Horizon` in
+/// `glsl/level_ao.glsl` (there two `vec4`s per quantity, 0..3 and the `*_steep` 4..7).
 pub const HORIZON_SECTORS: usize = 8;
 
 /// A receiver's horizons per azimuth sector of its tangent plane (twin of `Horizon` in
@@ -80,12 +82,11 @@ impl Horizon {
     pub fn add(&mut self, fc: &CpuFrame, n: Vec3, v: Vec3, surface: bool, ring: bool) {
         let dist2 = v.dot(v).max(1e-30);
         let elevation = n.dot(v).max(0.0);
-        let radius = fc.constants.radius;
-        let falloff = (1.0 - dist2 * (1.0 / (radius * radius))).max(0.0);
-        let u = if surface && falloff > 0.0 { elevation * elevation / dist2 } else { 0.0 };
+        let rho = falloff(fc, dist2);
+        let u = if surface && rho > 0.0 { elevation * elevation / dist2 } else { 0.0 };
         let k = Self::sector(v.dot(self.e1), v.dot(self.e2));
         if ring {
-            self.occlusion[k] = self.occlusion[k].max(falloff * u);
+            self.occlusion[k] = self.occlusion[k].max(rho * u);
             self.top[k] = self.top[k].max(u);
         } else {
             self.inner[k] = self.inner[k].max(u);
