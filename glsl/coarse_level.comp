@@ -23,7 +23,6 @@ shared vec2 ring_ao[RING * RING];    // raw AO, sample count
 shared uint tile_has_surface;        // whether any texel of the tile itself is not sky
 ivec2 tile_origin; // texel at tile_depth[0]
 int tile_side;
-int tile_origin_to_ring; // the apron: ring texel (0, 0) is tile texel (apron, apron)
 
 float level_depth(ivec2 q) {
     ivec2 t = q - tile_origin;
@@ -44,7 +43,6 @@ void main() {
     ivec2 extent = ivec2(pc.dst_extent);
     int apron = int(frame.apron);
     tile_side = RING + 2 * apron;
-    tile_origin_to_ring = apron;
     tile_origin = group_origin - 1 - apron;
     ivec2 ring_origin = group_origin - 1;
     if (local == 0) tile_has_surface = 0u;

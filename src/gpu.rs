@@ -339,6 +339,18 @@ pub struct ComputePipeline {
 }
 
 impl ComputePipeline {
+    /// No pipeline (destroying it does nothing): a placeholder until the real one is made.
+    #[cfg(feature = "harness")]
+    pub(crate) fn null() -> Self {
+        Self {
+            pipeline: vk::Pipeline::null(),
+            layout: vk::PipelineLayout::null(),
+            set_layout: vk::DescriptorSetLayout::null(),
+            bindings: Vec::new(),
+            push_size: 0,
+        }
+    }
+
     /// Builds the pipeline from embedded SPIR-V; `bindings` are (descriptor type, count) of
     /// bindings 0, 1, ...; `specialization` gives (constant_id, value) of specialisation
     /// constants as 32-bit words (booleans as 0 or 1).

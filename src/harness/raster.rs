@@ -288,8 +288,23 @@ impl GBufferPass {
             Some(compare),
         )?;
         let sampled = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC;
-        let depth = h.create_image(DEPTH_FORMAT, extent, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | sampled)?;
-        let normal = h.create_image(NORMAL_FORMAT, extent, vk::ImageUsageFlags::COLOR_ATTACHMENT | sampled)?;
+        // What is made before a failure is destroyed, so that a refused size leaks nothing.
+        let depth = match h.create_image(DEPTH_FORMAT, extent, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | sampled)
+        {
+            Ok(depth) => depth,
+            Err(e) => {
+                pipeline.destroy(&h.device);
+                return Err(e);
+            }
+        };
+        let normal = match h.create_image(NORMAL_FORMAT, extent, vk::ImageUsageFlags::COLOR_ATTACHMENT | sampled) {
+            Ok(normal) => normal,
+            Err(e) => {
+                depth.destroy(&h.device);
+                pipeline.destroy(&h.device);
+                return Err(e);
+            }
+        };
         Ok(Self {
             pipeline,
             depth,

@@ -20,7 +20,7 @@ mod vao;
 use super::{Harness, HostBuffer};
 use crate::error::{Error, Result, VkContext};
 use crate::frame::FrameConstants;
-use crate::gpu::{self, ComputePipeline, GpuImage, ImageAccess, ImageDescriptor};
+use crate::gpu::{self, ComputePipeline, DescriptorPool, GpuImage, ImageAccess, ImageDescriptor};
 use crate::reference::{f16_round, GBuffer};
 use crate::Output;
 use ash::vk;
@@ -335,7 +335,7 @@ pub struct PeerSsao {
     raw_passes: [ComputePipeline; 5],
     blur_pass: ComputePipeline,
     sampler: vk::Sampler,
-    pool: vk::DescriptorPool,
+    pool: DescriptorPool,
     slots: Vec<FrameSlot>,
     /// The depth and normal images the passes read, with their aspects (for the entry barriers).
     inputs: [(vk::Image, vk::ImageAspectFlags); 2],
@@ -360,8 +360,37 @@ impl PeerSsao {
     /// Creates the passes reading `depth` and `normal` (eye-space normals, sampled, in
     /// SHADER_READ_ONLY_OPTIMAL when run).
     pub fn new(h: &Harness, depth: &GpuImage, normal: &GpuImage) -> Result<Self> {
+        // Every handle starts null (destroying a null handle does nothing) and `fill` stores each
+        // object as it is made, so that a failure half-way destroys what exists and nothing else.
+        let mut peers = Self {
+            raw_passes: std::array::from_fn(|_| ComputePipeline::null()),
+            blur_pass: ComputePipeline::null(),
+            sampler: vk::Sampler::null(),
+            pool: DescriptorPool::null(),
+            slots: Vec::with_capacity(FRAME_SLOTS),
+            inputs: [(depth.image, gpu::aspect_of(depth.format)), (normal.image, vk::ImageAspectFlags::COLOR)],
+            sao_chain_passes: [ComputePipeline::null(), ComputePipeline::null()],
+            sao_blur_passes: [ComputePipeline::null(), ComputePipeline::null()],
+            sao_depth: GpuImage::null(vk::Format::R32_SFLOAT),
+            sao_scratch: GpuImage::null(vk::Format::R16_SFLOAT),
+            raw: GpuImage::null(vk::Format::R16_SFLOAT),
+            output: GpuImage::null(vk::Format::R16_SFLOAT),
+            output_access: Cell::new(ImageAccess::UNDEFINED),
+            queries: vk::QueryPool::null(),
+            timestamp_ms: f64::from(h.properties.limits.timestamp_period) * 1e-6,
+        };
+        match peers.fill(h, depth, normal) {
+            Ok(()) => Ok(peers),
+            Err(e) => {
+                peers.destroy(&h.device);
+                Err(e)
+            }
+        }
+    }
+
+    fn fill(&mut self, h: &Harness, depth: &GpuImage, normal: &GpuImage) -> Result<()> {
         let device = &h.device;
-        let sampler =
+        self.sampler =
             unsafe { device.create_sampler(&vk::SamplerCreateInfo::default(), None) }.vk("vkCreateSampler")?;
         let bindings = [
             (vk::DescriptorType::UNIFORM_BUFFER, 1),
@@ -374,106 +403,99 @@ impl PeerSsao {
             (vk::DescriptorType::STORAGE_IMAGE, 1),
         ];
         let push = std::mem::size_of::<PeerPush>() as u32;
+        let sampler = self.sampler;
         let pipeline = |spirv| ComputePipeline::new(device, spirv, &bindings, push, Some(sampler), &[]);
-        let raw_passes = [
-            pipeline(crate::shaders::PEER_BLIZZARD_COMP)?,
-            pipeline(crate::shaders::PEER_HBAO_COMP)?,
-            pipeline(crate::shaders::PEER_GTAO_COMP)?,
-            pipeline(crate::shaders::PEER_VAO_COMP)?,
-            pipeline(crate::shaders::PEER_SAO_COMP)?,
+        let raw_shaders = [
+            crate::shaders::PEER_BLIZZARD_COMP,
+            crate::shaders::PEER_HBAO_COMP,
+            crate::shaders::PEER_GTAO_COMP,
+            crate::shaders::PEER_VAO_COMP,
+            crate::shaders::PEER_SAO_COMP,
         ];
-        let blur_pass = pipeline(crate::shaders::PEER_BLUR_COMP)?;
-        let sao_chain_passes =
-            [pipeline(crate::shaders::PEER_SAO_DEPTH_COMP)?, pipeline(crate::shaders::PEER_SAO_MINIFY_COMP)?];
-        let sao_blur_passes =
-            [pipeline(crate::shaders::PEER_SAO_BLUR_X_COMP)?, pipeline(crate::shaders::PEER_SAO_BLUR_Y_COMP)?];
+        for (pass, spirv) in self.raw_passes.iter_mut().zip(raw_shaders) {
+            *pass = pipeline(spirv)?;
+        }
+        self.blur_pass = pipeline(crate::shaders::PEER_BLUR_COMP)?;
+        self.sao_chain_passes[0] = pipeline(crate::shaders::PEER_SAO_DEPTH_COMP)?;
+        self.sao_chain_passes[1] = pipeline(crate::shaders::PEER_SAO_MINIFY_COMP)?;
+        self.sao_blur_passes[0] = pipeline(crate::shaders::PEER_SAO_BLUR_X_COMP)?;
+        self.sao_blur_passes[1] = pipeline(crate::shaders::PEER_SAO_BLUR_Y_COMP)?;
         let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
-        let raw = h.create_image(vk::Format::R16_SFLOAT, depth.extent, usage)?;
+        self.raw = h.create_image(vk::Format::R16_SFLOAT, depth.extent, usage)?;
         // Sampled too: a lit pass reads it (`record` with a FRAGMENT_SAMPLED output).
-        let output = h.create_image(vk::Format::R16_SFLOAT, depth.extent, usage | vk::ImageUsageFlags::SAMPLED)?;
+        self.output = h.create_image(vk::Format::R16_SFLOAT, depth.extent, usage | vk::ImageUsageFlags::SAMPLED)?;
         let atlas =
             vk::Extent2D { width: depth.extent.width + (depth.extent.width / 2).max(1), height: depth.extent.height };
-        let sao_depth = h.create_image(vk::Format::R32_SFLOAT, atlas, vk::ImageUsageFlags::STORAGE)?;
-        let sao_scratch = h.create_image(vk::Format::R16_SFLOAT, depth.extent, vk::ImageUsageFlags::STORAGE)?;
-        // Per frame slot: the raw passes, the shared blur, SAO's chain and blur passes.
-        const SETS: usize = 10;
-        let pool_sets = (FRAME_SLOTS * SETS) as u32;
-        let pool = gpu::create_descriptor_pool(
-            device,
-            pool_sets,
-            &[
-                (vk::DescriptorType::UNIFORM_BUFFER, pool_sets),
-                (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2 * pool_sets),
-                (vk::DescriptorType::STORAGE_IMAGE, 4 * pool_sets),
-            ],
-        )?;
+        self.sao_depth = h.create_image(vk::Format::R32_SFLOAT, atlas, vk::ImageUsageFlags::STORAGE)?;
+        self.sao_scratch = h.create_image(vk::Format::R16_SFLOAT, depth.extent, vk::ImageUsageFlags::STORAGE)?;
+        // Per frame slot one set of each pass (the raw passes, the shared blur, SAO's chain and
+        // blur passes): the pool's size follows from their own binding lists.
+        let passes: Vec<&ComputePipeline> = (self.raw_passes.iter().chain([&self.blur_pass]))
+            .chain(&self.sao_chain_passes)
+            .chain(&self.sao_blur_passes)
+            .collect();
+        let per_pass: Vec<_> = passes.iter().map(|&p| (p, FRAME_SLOTS as u32)).collect();
+        let mut pool = DescriptorPool::for_sets(device, &per_pass)?;
         let size = std::mem::size_of::<FrameConstants>() as u64;
         let image = |binding, ty, view, layout| ImageDescriptor { binding, array_element: 0, ty, view, layout };
         let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
         let storage = vk::DescriptorType::STORAGE_IMAGE;
         let read_only = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
         let mut slots = Vec::with_capacity(FRAME_SLOTS);
-        for _ in 0..FRAME_SLOTS {
-            let mut sets = [vk::DescriptorSet::null(); SETS];
-            let passes = raw_passes.iter().chain([&blur_pass]).chain(&sao_chain_passes).chain(&sao_blur_passes);
-            for (set, pass) in sets.iter_mut().zip(passes) {
-                *set = gpu::allocate_set(device, pool, pass.set_layout)?;
+        let made = (|| {
+            for _ in 0..FRAME_SLOTS {
+                let uniforms = HostBuffer::new(h, size, vk::BufferUsageFlags::UNIFORM_BUFFER)?;
+                let null = vk::DescriptorSet::null();
+                slots.push(FrameSlot {
+                    uniforms,
+                    raw_sets: [null; 5],
+                    blur_set: null,
+                    sao_chain_sets: [null; 2],
+                    sao_blur_sets: [null; 2],
+                    timed: Cell::new(false),
+                });
+                let slot = slots.last_mut().unwrap();
+                let mut sets = [vk::DescriptorSet::null(); 10];
+                for (set, pass) in sets.iter_mut().zip(&passes) {
+                    *set = pool.allocate(device, pass)?;
+                }
+                for set in sets {
+                    gpu::write_buffer_descriptor(
+                        device,
+                        set,
+                        0,
+                        vk::DescriptorType::UNIFORM_BUFFER,
+                        slot.uniforms.buffer,
+                        0,
+                        size,
+                    );
+                    gpu::write_image_descriptors(
+                        device,
+                        set,
+                        &[
+                            image(1, sampled, depth.view, read_only),
+                            image(2, sampled, normal.view, read_only),
+                            image(3, storage, self.raw.view, vk::ImageLayout::GENERAL),
+                            image(4, storage, self.output.view, vk::ImageLayout::GENERAL),
+                            image(5, storage, self.sao_depth.view, vk::ImageLayout::GENERAL),
+                            image(6, storage, self.sao_scratch.view, vk::ImageLayout::GENERAL),
+                        ],
+                    );
+                }
+                let [a, b, c, d, e, blur_set, chain_0, chain_1, blur_x, blur_y] = sets;
+                (slot.raw_sets, slot.blur_set) = ([a, b, c, d, e], blur_set);
+                (slot.sao_chain_sets, slot.sao_blur_sets) = ([chain_0, chain_1], [blur_x, blur_y]);
             }
-            let uniforms = HostBuffer::new(h, size, vk::BufferUsageFlags::UNIFORM_BUFFER)?;
-            for set in sets {
-                gpu::write_buffer_descriptor(
-                    device,
-                    set,
-                    0,
-                    vk::DescriptorType::UNIFORM_BUFFER,
-                    uniforms.buffer,
-                    0,
-                    size,
-                );
-                gpu::write_image_descriptors(
-                    device,
-                    set,
-                    &[
-                        image(1, sampled, depth.view, read_only),
-                        image(2, sampled, normal.view, read_only),
-                        image(3, storage, raw.view, vk::ImageLayout::GENERAL),
-                        image(4, storage, output.view, vk::ImageLayout::GENERAL),
-                        image(5, storage, sao_depth.view, vk::ImageLayout::GENERAL),
-                        image(6, storage, sao_scratch.view, vk::ImageLayout::GENERAL),
-                    ],
-                );
-            }
-            let [a, b, c, d, e, blur_set, chain_0, chain_1, blur_x, blur_y] = sets;
-            slots.push(FrameSlot {
-                uniforms,
-                raw_sets: [a, b, c, d, e],
-                blur_set,
-                sao_chain_sets: [chain_0, chain_1],
-                sao_blur_sets: [blur_x, blur_y],
-                timed: Cell::new(false),
-            });
-        }
+            Ok::<(), Error>(())
+        })();
+        self.pool = pool;
+        self.slots = slots;
+        made?;
         let query_info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(QUERIES_PER_SLOT * FRAME_SLOTS as u32);
-        let queries = unsafe { device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
-        Ok(Self {
-            raw_passes,
-            blur_pass,
-            sampler,
-            pool,
-            slots,
-            inputs: [(depth.image, gpu::aspect_of(depth.format)), (normal.image, vk::ImageAspectFlags::COLOR)],
-            sao_chain_passes,
-            sao_blur_passes,
-            sao_depth,
-            sao_scratch,
-            raw,
-            output,
-            output_access: Cell::new(ImageAccess::UNDEFINED),
-            queries,
-            timestamp_ms: f64::from(h.properties.limits.timestamp_period) * 1e-6,
-        })
+        self.queries = unsafe { device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
+        Ok(())
     }
 
     /// Runs `peer`'s raw pass and the blur once (in frame slot 0, in a submission of its own);
@@ -626,9 +648,9 @@ impl PeerSsao {
     pub fn destroy(&self, device: &ash::Device) {
         unsafe {
             device.destroy_query_pool(self.queries, None);
-            device.destroy_descriptor_pool(self.pool, None);
             device.destroy_sampler(self.sampler, None);
         }
+        self.pool.destroy(device);
         for slot in &self.slots {
             slot.uniforms.destroy(device);
         }
