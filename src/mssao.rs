@@ -15,9 +15,7 @@
 use crate::error::{Error, Result, VkContext};
 use crate::frame::{FrameConstants, FrameInputs, FrameSequence, LevelPush};
 use crate::gpu::{self, ComputePipeline, DescriptorPool, GpuImage, ImageAccess, ImageSpec};
-use crate::passes::{
-    self, coarse_level, downsample, finest_level, Binding, EngineImage, ModuleImage, Pass, ShaderVariant,
-};
+use crate::passes::{self, Binding, EngineImage, ModuleImage, Pass, ShaderVariant, Step};
 use crate::settings::{level_extents, LevelChoice, Settings};
 use ash::vk;
 
@@ -817,17 +815,18 @@ impl Mssao {
                 timed.push((pass, level));
             }
         };
-        for level in 1..levels {
-            let push = LevelPush::downsample(level, extents[level], extents[level - 1]);
-            run(downsample::at(level), level, push, false);
-        }
         // The coarse levels no texel needs are not dispatched (levels_to_dispatch).
         let dispatched = dispatched as usize;
         let coarser = |level: usize| (level + 1 < dispatched).then(|| extents[level + 1]);
-        for level in (1..dispatched).rev() {
-            run(&coarse_level::PASS, level, LevelPush::ao(level, extents[level], coarser(level)), false);
+        let order = passes::frame_order(levels, dispatched);
+        for (i, &step) in order.iter().enumerate() {
+            let level = step.level();
+            let push = match step {
+                Step::Downsample(_) => LevelPush::downsample(level, extents[level], extents[level - 1]),
+                Step::CoarseLevel(_) | Step::Finest => LevelPush::ao(level, extents[level], coarser(level)),
+            };
+            run(step.pass(), level, push, i + 1 == order.len());
         }
-        run(&finest_level::PASS, 0, LevelPush::ao(0, extents[0], coarser(0)), true);
 
         let output = &self.resources.output;
         gpu::cmd_barriers(

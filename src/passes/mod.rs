@@ -20,8 +20,9 @@
 //! | [`finest_level`] | `glsl/finest_level.comp` | engine depth + normal, chain + AO of level 1, history | output, history |
 //!
 //! **A new pass** is one file here (its `static PASS`, listed in [`ALL`] beside its `mod`
-//! line), one shader in `glsl/` and one line in `Mssao::record`, which alone says in what order
-//! the passes run and places the barriers between them. Its CPU twin goes in `src/reference/`.
+//! line), one shader in `glsl/` and one [`Step`] in [`frame_order`], which alone says in what
+//! order the passes run: `Mssao::record` dispatches that order (with a barrier between
+//! dispatches) and `reference::run_frame` computes it. Its CPU twin goes in `src/reference/`.
 
 pub mod coarse_level;
 pub mod downsample;
@@ -35,6 +36,48 @@ use std::ops::Range;
 
 /// Every pass, in the order their pipelines are created.
 pub static ALL: [&Pass; 4] = [&downsample::FIRST, &downsample::DEEPER, &coarse_level::PASS, &finest_level::PASS];
+
+/// One dispatch of a frame: a pass at a level.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// Chain level `level` (1 or deeper) from the level below it.
+    Downsample(usize),
+    /// Coarse level `level` (1 or deeper): AO, blur, upsample of the coarser level, combine.
+    CoarseLevel(usize),
+    /// The full-resolution level: AO, upsample of level 1, final combine, temporal filter.
+    Finest,
+}
+
+impl Step {
+    /// The pass it dispatches.
+    pub fn pass(self) -> &'static Pass {
+        match self {
+            Step::Downsample(level) => downsample::at(level),
+            Step::CoarseLevel(_) => &coarse_level::PASS,
+            Step::Finest => &finest_level::PASS,
+        }
+    }
+
+    /// The level it runs at (0: full resolution).
+    pub fn level(self) -> usize {
+        match self {
+            Step::Downsample(level) | Step::CoarseLevel(level) => level,
+            Step::Finest => 0,
+        }
+    }
+}
+
+/// The dispatches of one frame, in order, for `levels` levels of which the first `dispatched`
+/// are computed (the coarser ones no texel reaches are left out, `Mssao::levels_dispatched`):
+/// the downsamples from level 1 to the coarsest, each reading the one before; the coarse levels
+/// from the coarsest dispatched one to level 1, each upsampling the one after; the finest
+/// level. Each pass's levels come from its [`RunsAt`].
+pub fn frame_order(levels: usize, dispatched: usize) -> Vec<Step> {
+    let downsamples = [&downsample::FIRST, &downsample::DEEPER].into_iter().flat_map(|pass| pass.levels(levels));
+    let coarse = coarse_level::PASS.levels(dispatched).rev();
+    let finest = finest_level::PASS.levels(levels).map(|_| Step::Finest);
+    downsamples.map(Step::Downsample).chain(coarse.map(Step::CoarseLevel)).chain(finest).collect()
+}
 
 /// One compute pass, as its file declares it.
 pub struct Pass {

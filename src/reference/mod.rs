@@ -1,7 +1,8 @@
 //! The CPU reference: every GPU pass in Rust with the same semantics (same sample patterns,
 //! same rounding of coordinates at odd sizes, same encodings of the intermediate images), so
 //! tests can compare the two texel by texel. One file per stage, each named after its shader
-//! include; [`run_frame`] composes them in the order `Mssao::record` dispatches them.
+//! include; [`run_frame`] composes them in the order `Mssao::record` dispatches them
+//! (`passes::frame_order`).
 
 // `!(x > y)` is deliberate throughout: NaN must fail these tests, as it does in the shaders.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -19,7 +20,7 @@ pub use temporal::{history_ao, history_depth, pack_history, temporal_blend};
 pub use upsample::{combine, final_occlusion, upsample_coarser};
 
 use crate::frame::{FrameConstants, FrameInputs, FrameSequence};
-use crate::passes::{NormalEncoding, ShaderVariant};
+use crate::passes::{NormalEncoding, ShaderVariant, Step};
 pub use crate::settings::level_extents;
 use crate::settings::Settings;
 use glam::Vec3;
@@ -220,21 +221,32 @@ pub fn run_frame_at(
     history: &[u32],
 ) -> FrameResult {
     let mut chain: Vec<ChainLevel> = Vec::new();
-    for level in 1..levels {
-        let next = match chain.last() {
-            None => downsample_first(fc, gbuffer),
-            Some(prev) => downsample(fc, prev),
-        };
-        debug_assert_eq!(next.scale, 1 << level);
-        chain.push(next);
+    // Index i holds coarse level i + 1, as `chain` does.
+    let mut level_ao: Vec<Vec<LevelValue>> = vec![Vec::new(); (levels as usize).saturating_sub(1)];
+    let mut result = None;
+    // Every level is computed: those the module leaves out add exactly nothing.
+    for step in crate::passes::frame_order(levels as usize, levels as usize) {
+        match step {
+            Step::Downsample(level) => {
+                let next = match chain.last() {
+                    None => downsample_first(fc, gbuffer),
+                    Some(prev) => downsample(fc, prev),
+                };
+                debug_assert_eq!(next.scale, 1 << level);
+                chain.push(next);
+            }
+            Step::CoarseLevel(level) => {
+                let i = level - 1;
+                let coarser = chain.get(i + 1).map(|c| (c, level_ao[i + 1].as_slice()));
+                level_ao[i] = coarse_level(precision, fc, &chain[i], coarser);
+            }
+            Step::Finest => {
+                let coarser = chain.first().map(|c| (c, level_ao[0].as_slice()));
+                result = Some(finest_level(precision, fc, gbuffer, coarser, history));
+            }
+        }
     }
-    let mut level_ao: Vec<Vec<LevelValue>> = vec![Vec::new(); chain.len()];
-    for i in (0..chain.len()).rev() {
-        let coarser = chain.get(i + 1).map(|c| (c, level_ao[i + 1].as_slice()));
-        level_ao[i] = coarse_level(precision, fc, &chain[i], coarser);
-    }
-    let coarser = chain.first().map(|c| (c, level_ao[0].as_slice()));
-    let (output, history) = finest_level(precision, fc, gbuffer, coarser, history);
+    let (output, history) = result.expect("every frame ends with the finest level");
     FrameResult { chain, level_ao, output, history }
 }
 
