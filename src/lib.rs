@@ -68,9 +68,11 @@
 //!
 //! ## Layout
 //!
-//! - [`Mssao`] (`src/mssao.rs`): resources, descriptors, barriers; `record` is the frame's whole
-//!   data flow in one function.
-//! - `passes`: the pass table, one file per compute pass, named after its shader in `glsl/`.
+//! - [`Mssao`] (`src/mssao.rs`): the public types, the lifecycle and `record` with its
+//!   barriers; beside it in `src/mssao/` one file per concern (frame slots, resources, frame
+//!   state, timestamps, validation, debug names).
+//! - `passes`: the pass table, one file per compute pass, named after its shader in `glsl/`,
+//!   and `frame_order`, the order `record` dispatches them in.
 //! - `reference`: the CPU twin of every pass, for tests.
 //! - `settings`, `frame`: what the caller tunes and hands in.
 //! - `harness`: the headless engine stand-in.

@@ -10,14 +10,38 @@
 //! engine depth + normal, chain+AO 1, history[read] ─► finest level ─► output, history[write]
 //! ```
 //!
-//! Every arrow is a compute dispatch followed by one compute-to-compute memory barrier.
+//! Every arrow is a compute dispatch followed by one compute-to-compute memory barrier, in the
+//! order of [`passes::frame_order`].
+//!
+//! This file: the public types, the module's lifecycle (`new`, `resize`, `set_settings`,
+//! `destroy`) and `record` with its barriers. Beside it, one concern each:
+//! - `slots`: the frame slots' host-visible buffer (constants ring, nearest-depth read-back);
+//! - `resources`: the pipelines and the extent's images, descriptor sets and queries;
+//! - `state`: where the module stands between frames (fresh images, history, measured depths);
+//! - `timestamps`: the timestamp queries and [`Mssao::timings`];
+//! - `validation`: what the module refuses (device, extent, output access, frame inputs);
+//! - `names`: debug names of every object it owns.
 
-use crate::error::{Error, Result, VkContext};
-use crate::frame::{FrameConstants, FrameInputs, FrameSequence, LevelPush};
-use crate::gpu::{self, ComputePipeline, DescriptorPool, GpuImage, ImageAccess, ImageSpec};
-use crate::passes::{self, Binding, EngineImage, ModuleImage, Pass, ShaderVariant, Step};
+mod names;
+mod resources;
+mod slots;
+mod state;
+mod timestamps;
+mod validation;
+
+use crate::error::{Error, Result};
+use crate::frame::{FrameConstants, FrameInputs, LevelPush};
+#[cfg(feature = "harness")]
+use crate::gpu::GpuImage;
+use crate::gpu::{self, ImageAccess};
+use crate::passes::{self, Binding, EngineImage, Pass, ShaderVariant, Step};
 use crate::settings::{level_extents, LevelChoice, Settings};
 use ash::vk;
+use resources::{ExtentResources, Pipelines};
+use slots::Shared;
+use state::FrameState;
+use timestamps::Stamps;
+use validation::{check_device, check_extent, check_output_access};
 
 /// Format of the output image: one 16-bit float channel (AO or accessibility in [0, 1]).
 pub const OUTPUT_FORMAT: vk::Format = vk::Format::R16_SFLOAT;
@@ -150,351 +174,6 @@ pub struct DebugImages<'a> {
     pub history: &'a GpuImage,
 }
 
-/// The passes' pipelines, specialised for one variant, in the order of [`passes::ALL`].
-struct Pipelines {
-    variant: ShaderVariant,
-    by_pass: Vec<ComputePipeline>,
-}
-
-impl Pipelines {
-    fn new(device: &ash::Device, sampler: vk::Sampler, variant: ShaderVariant) -> Result<Self> {
-        let mut pipelines = Self { variant, by_pass: Vec::with_capacity(passes::ALL.len()) };
-        for pass in passes::ALL {
-            match pass.pipeline(device, sampler, &variant) {
-                Ok(p) => pipelines.by_pass.push(p),
-                Err(e) => {
-                    pipelines.destroy(device);
-                    return Err(e);
-                }
-            }
-        }
-        Ok(pipelines)
-    }
-
-    fn of(&self, pass: &Pass) -> &ComputePipeline {
-        &self.by_pass[pass.index()]
-    }
-
-    fn destroy(&self, device: &ash::Device) {
-        for pipeline in &self.by_pass {
-            pipeline.destroy(device);
-        }
-    }
-}
-
-/// What lives as long as the module: the sampler and the per-slot uniform buffer.
-struct Shared {
-    memory_properties: vk::PhysicalDeviceMemoryProperties,
-    sampler: vk::Sampler,
-    /// Per frame slot: its frame constants, then (at `level_depths_offset`) the nearest eye
-    /// depth of each level that its last frame measured.
-    slots: vk::Buffer,
-    slot_memory: vk::DeviceMemory,
-    slot_mapped: *mut u8,
-    slot_stride: u64,
-    level_depths_offset: u64,
-}
-
-/// Levels the per-slot nearest depths have room for (`Levels::Fixed` allows 16).
-const MAX_LEVELS: usize = 16;
-const LEVEL_DEPTHS_SIZE: u64 = (MAX_LEVELS * std::mem::size_of::<u32>()) as u64;
-/// A level with no surface texel (the depths' reset value).
-const NO_DEPTH: u32 = u32::MAX;
-
-impl Shared {
-    fn new(
-        device: &ash::Device,
-        memory_properties: vk::PhysicalDeviceMemoryProperties,
-        limits: &vk::PhysicalDeviceLimits,
-        frames: u32,
-    ) -> Result<Self> {
-        let sampler_info = vk::SamplerCreateInfo::default()
-            .mag_filter(vk::Filter::NEAREST)
-            .min_filter(vk::Filter::NEAREST)
-            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
-            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE);
-        let sampler = unsafe { device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
-        let uniform_align = limits.min_uniform_buffer_offset_alignment.max(1);
-        let storage_align = limits.min_storage_buffer_offset_alignment.max(1);
-        let align_up = |size: u64, align: u64| size.div_ceil(align) * align;
-        let level_depths_offset = align_up(std::mem::size_of::<FrameConstants>() as u64, storage_align);
-        // Every handle starts null and destroying a null handle does nothing, so a failure
-        // half-way destroys what exists and nothing else.
-        let mut shared = Self {
-            memory_properties,
-            sampler,
-            slots: vk::Buffer::null(),
-            slot_memory: vk::DeviceMemory::null(),
-            slot_mapped: std::ptr::null_mut(),
-            slot_stride: align_up(level_depths_offset + LEVEL_DEPTHS_SIZE, uniform_align.max(storage_align)),
-            level_depths_offset,
-        };
-        let made = (|| {
-            let size = shared.slot_stride * u64::from(frames);
-            let usage = vk::BufferUsageFlags::UNIFORM_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER;
-            let info = vk::BufferCreateInfo::default().size(size).usage(usage);
-            shared.slots = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
-            let req = unsafe { device.get_buffer_memory_requirements(shared.slots) };
-            let host = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
-            let type_index = gpu::memory_type(&memory_properties, req.memory_type_bits, host)
-                .ok_or(Error::MissingFeature("a host-visible coherent memory type for uniforms"))?;
-            let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(type_index);
-            shared.slot_memory = unsafe { device.allocate_memory(&alloc, None) }.vk("vkAllocateMemory")?;
-            unsafe { device.bind_buffer_memory(shared.slots, shared.slot_memory, 0) }.vk("vkBindBufferMemory")?;
-            shared.slot_mapped =
-                unsafe { device.map_memory(shared.slot_memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()) }
-                    .vk("vkMapMemory")?
-                    .cast();
-            for slot in 0..frames as usize {
-                shared.reset_level_depths(slot);
-            }
-            Ok(())
-        })();
-        match made {
-            Ok(()) => Ok(shared),
-            Err(e) => {
-                shared.destroy(device);
-                Err(e)
-            }
-        }
-    }
-
-    /// Points `binding` of `set` at frame slot `slot`'s constants.
-    fn write_uniform(&self, device: &ash::Device, set: vk::DescriptorSet, binding: u32, slot: u32) {
-        let size = std::mem::size_of::<FrameConstants>() as u64;
-        let offset = u64::from(slot) * self.slot_stride;
-        gpu::write_buffer_descriptor(
-            device,
-            set,
-            binding,
-            vk::DescriptorType::UNIFORM_BUFFER,
-            self.slots,
-            offset,
-            size,
-        );
-    }
-
-    /// Points `binding` of `set` at frame slot `slot`'s nearest depths.
-    fn write_level_depths(&self, device: &ash::Device, set: vk::DescriptorSet, binding: u32, slot: u32) {
-        let offset = u64::from(slot) * self.slot_stride + self.level_depths_offset;
-        let ty = vk::DescriptorType::STORAGE_BUFFER;
-        gpu::write_buffer_descriptor(device, set, binding, ty, self.slots, offset, LEVEL_DEPTHS_SIZE);
-    }
-
-    fn level_depths_ptr(&self, slot: usize) -> *mut u32 {
-        // SAFETY: the mapping covers every slot's region.
-        unsafe { self.slot_mapped.add(slot * self.slot_stride as usize + self.level_depths_offset as usize).cast() }
-    }
-
-    /// The nearest eye depth of each level (index = level) that slot `slot`'s last frame
-    /// measured; `None` for a level without a surface texel.
-    fn level_depths(&self, slot: usize) -> [Option<f32>; MAX_LEVELS] {
-        // SAFETY: the engine guarantees the GPU is done with this slot's previous frame
-        // (FrameInputs::frame_index), whose last barrier made its writes visible to the host.
-        let bits = unsafe { std::ptr::read_volatile(self.level_depths_ptr(slot).cast::<[u32; MAX_LEVELS]>()) };
-        bits.map(|b| (b != NO_DEPTH).then(|| f32::from_bits(b)))
-    }
-
-    /// Clears slot `slot`'s nearest depths for the frame about to be recorded there.
-    fn reset_level_depths(&mut self, slot: usize) {
-        // SAFETY: as for level_depths; the submission makes the host write visible to the GPU.
-        unsafe {
-            std::ptr::write_volatile(self.level_depths_ptr(slot).cast::<[u32; MAX_LEVELS]>(), [NO_DEPTH; MAX_LEVELS])
-        };
-    }
-
-    fn write_constants(&mut self, slot: usize, constants: &FrameConstants) {
-        // SAFETY: the mapping covers every slot; the engine guarantees the GPU is done with
-        // this slot's previous frame (FrameInputs::frame_index).
-        unsafe {
-            let dst = self.slot_mapped.add(slot * self.slot_stride as usize);
-            std::ptr::copy_nonoverlapping(
-                gpu::as_bytes(constants).as_ptr(),
-                dst,
-                std::mem::size_of::<FrameConstants>(),
-            );
-        }
-    }
-
-    fn destroy(&self, device: &ash::Device) {
-        unsafe {
-            device.destroy_sampler(self.sampler, None);
-            device.destroy_buffer(self.slots, None);
-            device.free_memory(self.slot_memory, None);
-        }
-    }
-}
-
-/// Per frame in flight: its descriptor sets and what its last `record` timed.
-struct FrameSlot {
-    /// Per pass of [`passes::ALL`], its sets ([`Pass::set_index`]).
-    sets: Vec<Vec<vk::DescriptorSet>>,
-    /// The dispatches (pass, level) between the timestamps of the last `record`; empty when
-    /// it wrote none.
-    timed: Vec<(&'static Pass, usize)>,
-}
-
-impl FrameSlot {
-    fn set(&self, pass: &Pass, level: usize, history_read: usize) -> vk::DescriptorSet {
-        self.sets[pass.index()][pass.set_index(level, history_read)]
-    }
-}
-
-/// What depends on the extent and the level count: the images (in one allocation), the
-/// descriptor sets that point at them and the timestamp queries.
-struct ExtentResources {
-    chain: Vec<GpuImage>,
-    level_ao: Vec<GpuImage>,
-    history: Vec<GpuImage>,
-    output: GpuImage,
-    /// 1x1 stand-ins bound where a level has no coarser level.
-    dummy_chain: GpuImage,
-    dummy_ao: GpuImage,
-    memory: vk::DeviceMemory,
-    pool: DescriptorPool,
-    slots: Vec<FrameSlot>,
-    queries: vk::QueryPool,
-}
-
-impl ExtentResources {
-    fn new(device: &ash::Device, shared: &Shared, pipelines: &Pipelines, config: &Config, levels: u32) -> Result<Self> {
-        let extent = config.extent;
-        // Transfer usage lets debug views read the images back and tests plant history texels.
-        let usage =
-            vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST;
-        let spec =
-            |format, (width, height): (u32, u32)| ImageSpec { format, extent: vk::Extent2D { width, height }, usage };
-        let coarse = &level_extents(extent.width, extent.height, levels)[1..];
-        let full = (extent.width, extent.height);
-        let specs: Vec<ImageSpec> = (coarse.iter().map(|&e| spec(CHAIN_FORMAT, e)))
-            .chain(coarse.iter().map(|&e| spec(LEVEL_AO_FORMAT, e)))
-            .chain([spec(HISTORY_FORMAT, full), spec(HISTORY_FORMAT, full)])
-            .chain([ImageSpec { usage: usage | vk::ImageUsageFlags::SAMPLED, ..spec(OUTPUT_FORMAT, full) }])
-            .chain([spec(CHAIN_FORMAT, (1, 1)), spec(LEVEL_AO_FORMAT, (1, 1))])
-            .collect();
-        let (images, memory) = gpu::create_images_in_one_allocation(device, &shared.memory_properties, &specs)?;
-        let mut images = images.into_iter();
-        let mut take = |n: usize| images.by_ref().take(n).collect::<Vec<_>>();
-        let (chain, level_ao, history) = (take(coarse.len()), take(coarse.len()), take(2));
-        let [output, dummy_chain, dummy_ao]: [GpuImage; 3] = take(3).try_into().expect("three images left");
-        // Exactly the sets create_slot allocates, from the pipelines' own binding lists.
-        let sets: Vec<_> = (passes::ALL.iter().zip(&pipelines.by_pass))
-            .map(|(pass, pipeline)| (pipeline, config.frames_in_flight * pass.sets_per_slot(levels as usize) as u32))
-            .collect();
-        let pool = DescriptorPool::for_sets(device, &sets);
-        let mut resources = Self {
-            chain,
-            level_ao,
-            history,
-            output,
-            dummy_chain,
-            dummy_ao,
-            memory,
-            pool: DescriptorPool::null(),
-            slots: Vec::new(),
-            queries: vk::QueryPool::null(),
-        };
-        let made = pool.and_then(|pool| {
-            resources.pool = pool;
-            resources.fill(device, shared, pipelines, config, levels)
-        });
-        match made {
-            Ok(()) => Ok(resources),
-            Err(e) => {
-                resources.destroy(device);
-                Err(e)
-            }
-        }
-    }
-
-    fn fill(
-        &mut self,
-        device: &ash::Device,
-        shared: &Shared,
-        pipelines: &Pipelines,
-        config: &Config,
-        levels: u32,
-    ) -> Result<()> {
-        let query_info = vk::QueryPoolCreateInfo::default()
-            .query_type(vk::QueryType::TIMESTAMP)
-            .query_count(config.frames_in_flight * queries_per_slot(levels));
-        self.queries = unsafe { device.create_query_pool(&query_info, None) }.vk("vkCreateQueryPool")?;
-        for slot in 0..config.frames_in_flight {
-            let frame_slot = self.create_slot(device, shared, pipelines, slot)?;
-            self.slots.push(frame_slot);
-        }
-        Ok(())
-    }
-
-    fn create_slot(
-        &mut self,
-        device: &ash::Device,
-        shared: &Shared,
-        pipelines: &Pipelines,
-        slot: u32,
-    ) -> Result<FrameSlot> {
-        let levels = self.chain.len() + 1;
-        let mut frame_slot = FrameSlot { sets: Vec::new(), timed: Vec::new() };
-        for (pass, pipeline) in passes::ALL.iter().zip(&pipelines.by_pass) {
-            let mut sets = Vec::with_capacity(pass.sets_per_slot(levels));
-            for level in pass.levels(levels) {
-                for history_read in 0..pass.history_directions() {
-                    let set = self.pool.allocate(device, pipeline)?;
-                    let mut images = Vec::new();
-                    for (binding, &what) in pass.bindings.iter().enumerate() {
-                        match what {
-                            Binding::FrameConstants => shared.write_uniform(device, set, binding as u32, slot),
-                            Binding::LevelDepths => shared.write_level_depths(device, set, binding as u32, slot),
-                            // Written each frame (Mssao::write_inputs).
-                            Binding::Engine(_) => {}
-                            Binding::Reads(image) | Binding::Writes(image) => {
-                                images.push(passes::storage(binding, self.view(image, level, history_read)));
-                            }
-                        }
-                    }
-                    gpu::write_image_descriptors(device, set, &images);
-                    sets.push(set);
-                }
-            }
-            frame_slot.sets.push(sets);
-        }
-        Ok(frame_slot)
-    }
-
-    /// The view of a module image as a pass running at `level` binds it, with history image
-    /// `history_read` holding last frame's history.
-    fn view(&self, image: ModuleImage, level: usize, history_read: usize) -> vk::ImageView {
-        // Level 0's chain is the engine's images, and the coarsest level has no coarser one:
-        // the 1x1 stand-ins fill those bindings.
-        let at = |images: &[GpuImage], level: usize| images.get(level.wrapping_sub(1)).map(|i| i.view);
-        match image {
-            ModuleImage::Chain(r) => at(&self.chain, r.of(level)).unwrap_or(self.dummy_chain.view),
-            ModuleImage::LevelAo(r) => at(&self.level_ao, r.of(level)).unwrap_or(self.dummy_ao.view),
-            ModuleImage::PreviousHistory => self.history[history_read].view,
-            ModuleImage::CurrentHistory => self.history[1 - history_read].view,
-            ModuleImage::Output => self.output.view,
-        }
-    }
-
-    fn all_images(&self) -> impl Iterator<Item = &GpuImage> {
-        let rest = [&self.output, &self.dummy_chain, &self.dummy_ao];
-        self.chain.iter().chain(&self.level_ao).chain(&self.history).chain(rest)
-    }
-
-    fn destroy(&self, device: &ash::Device) {
-        self.pool.destroy(device);
-        for image in self.all_images() {
-            image.destroy(device);
-        }
-        unsafe {
-            device.free_memory(self.memory, None);
-            device.destroy_query_pool(self.queries, None);
-        }
-    }
-}
-
 /// The MSSAO engine module. See the crate docs for the integration contract.
 ///
 /// Call [`Mssao::destroy`] once the GPU is done with it: dropping it without doing so leaks
@@ -510,19 +189,8 @@ pub struct Mssao {
     shared: Shared,
     pipelines: Pipelines,
     resources: ExtentResources,
-    /// Module images still in UNDEFINED (just created): the next record transitions them.
-    images_fresh: bool,
-    /// Whether the output has been handed to the engine (and may be read in output_access).
-    output_handed_out: bool,
-    /// Which history image holds last frame's history.
-    history_read: usize,
-    history_valid: bool,
-    /// Frames recorded so far (wrapping): picks each frame's sample rotation.
-    frames_recorded: u32,
-    /// Per frame slot: whether its nearest depths were measured with the current levels.
-    depths_measured: Vec<bool>,
-    /// Levels the last `record` dispatched.
-    levels_dispatched: u32,
+    /// Fresh images, history, sample rotation, measured depths: what `record` advances.
+    state: FrameState,
     destroyed: bool,
 }
 
@@ -572,76 +240,22 @@ impl Mssao {
             debug_utils: ctx.debug_utils.cloned(),
             limits: props.limits,
             config: *config,
-            levels_dispatched: levels.count,
+            state: FrameState::new(config.frames_in_flight, levels.count),
             levels,
             timestamp_period_ns: f64::from(props.limits.timestamp_period),
             shared,
             pipelines,
             resources,
-            images_fresh: true,
-            output_handed_out: false,
-            history_read: 0,
-            history_valid: false,
-            frames_recorded: 0,
-            depths_measured: vec![false; config.frames_in_flight as usize],
             destroyed: false,
         };
         module.name_objects();
         Ok(module)
     }
 
-    /// Names every Vulkan object the module owns, when the engine gave debug utils. Names are
-    /// a debugging aid: a failure to set one is logged, not returned.
-    fn name_objects(&self) {
-        let Some(debug_utils) = &self.debug_utils else { return };
-        let name = |handle: u64, ty: vk::ObjectType, name: String| {
-            let name = std::ffi::CString::new(name).expect("names have no NUL");
-            let info = vk::DebugUtilsObjectNameInfoEXT { object_type: ty, object_handle: handle, ..Default::default() }
-                .object_name(&name);
-            if let Err(e) = unsafe { debug_utils.set_debug_utils_object_name(&info) } {
-                log::warn!("mssao: vkSetDebugUtilsObjectNameEXT failed: {e}");
-            }
-        };
-        use vk::Handle as _;
-        let s = &self.shared;
-        name(s.sampler.as_raw(), vk::ObjectType::SAMPLER, "mssao sampler".into());
-        name(s.slots.as_raw(), vk::ObjectType::BUFFER, "mssao frame constants and level depths".into());
-        name(s.slot_memory.as_raw(), vk::ObjectType::DEVICE_MEMORY, "mssao frame constants memory".into());
-        for (pass, p) in passes::ALL.iter().zip(&self.pipelines.by_pass) {
-            let what = format!("mssao {} (pass {})", pass.timing, pass.index());
-            name(p.pipeline.as_raw(), vk::ObjectType::PIPELINE, what.clone());
-            name(p.layout.as_raw(), vk::ObjectType::PIPELINE_LAYOUT, what.clone());
-            name(p.set_layout.as_raw(), vk::ObjectType::DESCRIPTOR_SET_LAYOUT, what);
-        }
-        let r = &self.resources;
-        let mut images: Vec<(&GpuImage, String)> = Vec::new();
-        images.extend(r.chain.iter().enumerate().map(|(i, im)| (im, format!("mssao chain {}", i + 1))));
-        images.extend(r.level_ao.iter().enumerate().map(|(i, im)| (im, format!("mssao level {} AO", i + 1))));
-        images.extend(r.history.iter().enumerate().map(|(i, im)| (im, format!("mssao history {i}"))));
-        images.push((&r.output, "mssao output".into()));
-        images.push((&r.dummy_chain, "mssao 1x1 chain stand-in".into()));
-        images.push((&r.dummy_ao, "mssao 1x1 AO stand-in".into()));
-        for (image, what) in images {
-            name(image.image.as_raw(), vk::ObjectType::IMAGE, what.clone());
-            name(image.view.as_raw(), vk::ObjectType::IMAGE_VIEW, what);
-        }
-        name(r.memory.as_raw(), vk::ObjectType::DEVICE_MEMORY, "mssao images memory".into());
-        name(r.pool.pool.as_raw(), vk::ObjectType::DESCRIPTOR_POOL, "mssao descriptor pool".into());
-        name(r.queries.as_raw(), vk::ObjectType::QUERY_POOL, "mssao timestamps".into());
-        for (slot, frame_slot) in r.slots.iter().enumerate() {
-            for (pass, sets) in passes::ALL.iter().zip(&frame_slot.sets) {
-                for (i, set) in sets.iter().enumerate() {
-                    let what = format!("mssao slot {slot} {} (pass {}) set {i}", pass.timing, pass.index());
-                    name(set.as_raw(), vk::ObjectType::DESCRIPTOR_SET, what);
-                }
-            }
-        }
-    }
-
     /// Levels the last [`Mssao::record`] dispatched: [`Mssao::levels`] less the coarse levels
     /// at which no texel's radius reached a sample in the slot's previous frame.
     pub fn levels_dispatched(&self) -> u32 {
-        self.levels_dispatched
+        self.state.levels_dispatched
     }
 
     /// The level count in use and why it was chosen.
@@ -671,7 +285,7 @@ impl Mssao {
             chain: &self.resources.chain,
             level_ao: &self.resources.level_ao,
             // `record` flips the read index after writing: the last written is the next read.
-            history: &self.resources.history[self.history_read],
+            history: &self.resources.history[self.state.history_read],
         }
     }
 
@@ -725,15 +339,12 @@ impl Mssao {
             if let Some(p) = new_pipelines {
                 std::mem::replace(&mut self.pipelines, p).destroy(device);
             }
-            self.images_fresh = true;
-            self.output_handed_out = false;
-            self.history_read = 0;
+            self.state.images_rebuilt();
             self.name_objects();
         }
         self.config = config;
         self.levels = levels;
-        self.history_valid = false;
-        self.depths_measured.fill(false);
+        self.state.settings_changed();
         Ok(())
     }
 
@@ -745,7 +356,7 @@ impl Mssao {
     /// settings or extent, or before the slot has measured.
     fn levels_to_dispatch(&self, slot: usize, inputs: &FrameInputs, constants: &FrameConstants) -> u32 {
         let levels = self.levels.count;
-        if !self.depths_measured[slot] || inputs.previous_camera.is_none() {
+        if !self.state.depths_measured[slot] || inputs.previous_camera.is_none() {
             return levels;
         }
         let nearest = self.shared.level_depths(slot);
@@ -772,34 +383,22 @@ impl Mssao {
         self.check_inputs(inputs)?;
         let extent = self.config.extent;
         let levels = self.levels.count;
-        let sequence = FrameSequence { history_valid: self.history_valid, number: self.frames_recorded };
-        let constants = FrameConstants::new(&self.config.settings, extent, inputs, sequence)?;
+        let constants = FrameConstants::new(&self.config.settings, extent, inputs, self.state.sequence())?;
         let slot_index = inputs.frame_index;
         let dispatched = self.levels_to_dispatch(slot_index, inputs, &constants);
         self.shared.reset_level_depths(slot_index);
         self.shared.write_constants(slot_index, &constants);
         self.write_inputs(slot_index, inputs);
         let device = &self.device;
-        let queries = self.resources.queries;
         let timestamps = self.config.settings.timestamps;
-        let query_base = slot_index as u32 * queries_per_slot(levels);
-        let mut query = query_base;
-        let mut stamp = |stage: vk::PipelineStageFlags2| {
-            if timestamps {
-                unsafe { device.cmd_write_timestamp2(cmd, stage, queries, query) };
-                query += 1;
-            }
-        };
-        if timestamps {
-            unsafe { device.cmd_reset_query_pool(cmd, queries, query_base, queries_per_slot(levels)) };
-        }
+        let mut stamps = Stamps::begin(device, cmd, self.resources.queries, (slot_index, levels), timestamps);
 
         self.record_entry_barriers(cmd, inputs);
-        stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
+        stamps.stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
         let mut timed = std::mem::take(&mut self.resources.slots[slot_index].timed);
         timed.clear();
         let slot = &self.resources.slots[slot_index];
-        let (pipelines, history_read) = (&self.pipelines, self.history_read);
+        let (pipelines, history_read) = (&self.pipelines, self.state.history_read);
         let extents = level_extents(extent.width, extent.height, levels);
         let levels = levels as usize;
         // Every pass but the last is followed by a barrier: the next pass reads what it wrote.
@@ -810,7 +409,7 @@ impl Mssao {
             if !last {
                 gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);
             }
-            stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
+            stamps.stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
             if timestamps {
                 timed.push((pass, level));
             }
@@ -843,49 +442,9 @@ impl Mssao {
         gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::HOST_READ);
         let result = Output { image: output.image, view: output.view, access: self.config.output_access };
         self.resources.slots[slot_index].timed = timed;
-        self.output_handed_out = true;
-        self.images_fresh = false;
-        self.history_read = 1 - self.history_read;
-        self.history_valid = self.config.settings.temporal_weight.is_some();
-        self.frames_recorded = self.frames_recorded.wrapping_add(1);
-        self.depths_measured[slot_index] = true;
-        self.levels_dispatched = dispatched as u32;
+        let temporal = self.config.settings.temporal_weight.is_some();
+        self.state.recorded(slot_index, temporal, dispatched as u32);
         Ok(result)
-    }
-
-    /// GPU times of the passes of the last frame recorded in `frame_index`, if timestamps are
-    /// on and that frame has finished; `None` otherwise. Never waits.
-    pub fn timings(&self, frame_index: usize) -> Result<Option<Vec<PassTiming>>> {
-        let Some(slot) = self.resources.slots.get(frame_index) else {
-            return Err(Error::InvalidInput(format!("frame index {frame_index} >= frames in flight")));
-        };
-        if slot.timed.is_empty() {
-            return Ok(None);
-        }
-        let mut stamps = vec![0u64; slot.timed.len() + 1];
-        let first = frame_index as u32 * queries_per_slot(self.levels.count);
-        match unsafe {
-            self.device.get_query_pool_results(
-                self.resources.queries,
-                first,
-                &mut stamps,
-                vk::QueryResultFlags::TYPE_64,
-            )
-        } {
-            Ok(()) => {}
-            Err(vk::Result::NOT_READY) => return Ok(None),
-            Err(result) => return Err(Error::Vulkan { call: "vkGetQueryPoolResults", result }),
-        }
-        let names = slot.timed.iter().map(|(pass, level)| pass.timing_name(*level));
-        Ok(Some(
-            names
-                .zip(stamps.windows(2))
-                .map(|(name, w)| PassTiming {
-                    name,
-                    ms: (w[1].wrapping_sub(w[0])) as f64 * self.timestamp_period_ns * 1e-6,
-                })
-                .collect(),
-        ))
     }
 
     /// Destroys every Vulkan object the module owns. The caller must ensure the GPU is done with
@@ -895,37 +454,6 @@ impl Mssao {
         self.pipelines.destroy(&self.device);
         self.shared.destroy(&self.device);
         self.destroyed = true;
-    }
-
-    fn check_inputs(&self, inputs: &FrameInputs) -> Result<()> {
-        if inputs.frame_index >= self.resources.slots.len() {
-            return Err(Error::InvalidInput(format!(
-                "frame_index {} but the module was created for {} frames in flight",
-                inputs.frame_index,
-                self.resources.slots.len()
-            )));
-        }
-        let normal_format = inputs.normal.map(|n| n.format);
-        if inputs.depth.format != self.config.depth_format || normal_format != self.config.normal_format {
-            return Err(Error::InvalidInput(format!(
-                "input formats {:?}/{:?} differ from the configured {:?}/{:?}",
-                inputs.depth.format, normal_format, self.config.depth_format, self.config.normal_format
-            )));
-        }
-        for (name, input) in [("depth", Some(&inputs.depth)), ("normal", inputs.normal.as_ref())] {
-            let Some(input) = input else { continue };
-            if input.view == vk::ImageView::null() || input.image == vk::Image::null() {
-                return Err(Error::InvalidInput(format!("null {name} image or view")));
-            }
-            let e = self.config.extent;
-            if input.extent != e {
-                return Err(Error::InvalidInput(format!(
-                    "the {name} image is {}x{} but the module is configured for {}x{} (resize it first)",
-                    input.extent.width, input.extent.height, e.width, e.height
-                )));
-            }
-        }
-        Ok(())
     }
 
     fn write_inputs(&self, slot_index: usize, inputs: &FrameInputs) {
@@ -961,13 +489,13 @@ impl Mssao {
         let output = &self.resources.output;
         // The output's old contents are never read: discard them, but only after the engine's
         // reads of the last frame's output are done.
-        let engine_reads = if self.output_handed_out && !self.images_fresh {
+        let engine_reads = if !self.state.images_fresh {
             ImageAccess { layout: vk::ImageLayout::UNDEFINED, ..self.config.output_access }
         } else {
             FRESH
         };
         barriers.push(gpu::image_barrier(output.image, color, engine_reads, ImageAccess::COMPUTE_STORAGE));
-        if self.images_fresh {
+        if self.state.images_fresh {
             let r = &self.resources;
             let fresh = r.chain.iter().chain(&r.level_ao).chain(&r.history);
             for image in fresh.chain([&r.dummy_chain, &r.dummy_ao]) {
@@ -975,7 +503,7 @@ impl Mssao {
             }
         }
         gpu::cmd_barriers(&self.device, cmd, &barriers);
-        if !self.images_fresh {
+        if !self.state.images_fresh {
             // Last frame's passes read and wrote the module's images: order this frame after.
             gpu::cmd_memory_barrier(&self.device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);
         }
@@ -993,133 +521,7 @@ impl Drop for Mssao {
     }
 }
 
-/// Two timestamps around the first pass and one after each further pass.
-fn queries_per_slot(levels: u32) -> u32 {
-    passes::dispatches_per_frame(levels as usize) as u32 + 1
-}
-
 /// The source of a newly created image's first barrier: nothing has accessed it, its contents
 /// are discarded. (Its memory is a new allocation; any earlier one was freed only after the
 /// engine's wait, which `resize` and `set_settings` require.)
 const FRESH: ImageAccess = ImageAccess::UNDEFINED;
-
-/// The engine's read of the output must be a read, in a layout a sampled, storage or transfer
-/// read can use.
-fn check_output_access(access: ImageAccess) -> Result<()> {
-    let readable_layouts = [
-        vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        vk::ImageLayout::READ_ONLY_OPTIMAL,
-        vk::ImageLayout::GENERAL,
-        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-    ];
-    let writes = vk::AccessFlags2::SHADER_WRITE
-        | vk::AccessFlags2::SHADER_STORAGE_WRITE
-        | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE
-        | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE
-        | vk::AccessFlags2::TRANSFER_WRITE
-        | vk::AccessFlags2::HOST_WRITE
-        | vk::AccessFlags2::MEMORY_WRITE;
-    let problem = if !readable_layouts.contains(&access.layout) {
-        Some("its layout must be SHADER_READ_ONLY_OPTIMAL, READ_ONLY_OPTIMAL, GENERAL or TRANSFER_SRC_OPTIMAL")
-    } else if access.stage.is_empty() || access.access.is_empty() {
-        Some("it must name the stage and access that read the output")
-    } else if access.access.intersects(writes) {
-        Some("the engine only reads the output: no write access")
-    } else {
-        None
-    };
-    match problem {
-        None => Ok(()),
-        Some(expected) => Err(Error::InvalidSetting { name: "output_access", value: format!("{access:?}"), expected }),
-    }
-}
-
-fn check_extent(extent: vk::Extent2D, limits: &vk::PhysicalDeviceLimits) -> Result<()> {
-    if extent.width == 0 || extent.height == 0 {
-        return Err(Error::InvalidExtent {
-            width: extent.width,
-            height: extent.height,
-            reason: "both sides must be at least 1",
-        });
-    }
-    if extent.width > limits.max_image_dimension2_d || extent.height > limits.max_image_dimension2_d {
-        return Err(Error::InvalidExtent {
-            width: extent.width,
-            height: extent.height,
-            reason: "larger than the device's maxImageDimension2D",
-        });
-    }
-    Ok(())
-}
-
-fn check_device(ctx: &DeviceContext, config: &Config) -> Result<()> {
-    let instance = ctx.instance;
-    let pd = ctx.physical_device;
-    let props = unsafe { instance.get_physical_device_properties(pd) };
-    if props.api_version < vk::API_VERSION_1_3 {
-        return Err(Error::MissingFeature("Vulkan 1.3 (synchronization2)"));
-    }
-    let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
-    unsafe { instance.get_physical_device_features2(pd, &mut f2) };
-    if f13.synchronization2 == vk::FALSE {
-        return Err(Error::MissingFeature("the synchronization2 feature"));
-    }
-    let limits = &props.limits;
-    if limits.max_compute_work_group_invocations < 256
-        || limits.max_compute_work_group_size[0] < 16
-        || limits.max_compute_work_group_size[1] < 16
-    {
-        return Err(Error::MissingFeature("16x16 compute workgroups (256 invocations)"));
-    }
-    if limits.max_compute_shared_memory_size < 16 * 1024 {
-        return Err(Error::MissingFeature("16 KiB of compute shared memory"));
-    }
-    if config.settings.timestamps && limits.timestamp_compute_and_graphics == vk::FALSE {
-        return Err(Error::MissingFeature("timestamps on compute queues (timestampComputeAndGraphics)"));
-    }
-    let features =
-        |format| unsafe { instance.get_physical_device_format_properties(pd, format) }.optimal_tiling_features;
-    if !DEPTH_FORMATS.contains(&config.depth_format) {
-        return Err(Error::UnsupportedFormat {
-            input: "depth",
-            format: config.depth_format,
-            reason: "the module takes D32_SFLOAT, D16_UNORM or X8_D24_UNORM_PACK32",
-        });
-    }
-    if !features(config.depth_format).contains(vk::FormatFeatureFlags::SAMPLED_IMAGE) {
-        return Err(Error::UnsupportedFormat {
-            input: "depth",
-            format: config.depth_format,
-            reason: "the device cannot sample it",
-        });
-    }
-    if let Some(normal_format) = config.normal_format {
-        if !NORMAL_FORMATS.contains(&normal_format) {
-            return Err(Error::UnsupportedFormat {
-                input: "normal",
-                format: normal_format,
-                reason:
-                    "the module takes R16G16B16A16_SFLOAT, A2B10G10R10_UNORM_PACK32, R8G8B8A8_UNORM or R8G8B8A8_SNORM",
-            });
-        }
-        if !features(normal_format).contains(vk::FormatFeatureFlags::SAMPLED_IMAGE) {
-            return Err(Error::UnsupportedFormat {
-                input: "normal",
-                format: normal_format,
-                reason: "the device cannot sample it",
-            });
-        }
-    }
-    for (format, what) in [
-        (OUTPUT_FORMAT, "storage images of R16_SFLOAT (the output)"),
-        (CHAIN_FORMAT, "storage images of R32G32_UINT"),
-        (LEVEL_AO_FORMAT, "storage images of R16G16B16A16_SFLOAT"),
-        (HISTORY_FORMAT, "storage images of R32_UINT"),
-    ] {
-        if !features(format).contains(vk::FormatFeatureFlags::STORAGE_IMAGE) {
-            return Err(Error::MissingFeature(what));
-        }
-    }
-    Ok(())
-}
