@@ -33,12 +33,23 @@ impl ImageAccess {
         access: vk::AccessFlags2::HOST_READ,
         layout: vk::ImageLayout::UNDEFINED,
     };
-    /// Read and written as a storage image by compute shaders.
-    pub const COMPUTE_STORAGE: Self = Self {
+    /// Read and written as a storage image by compute shaders: the module's own images. Not an
+    /// output access (the engine only reads the output), so public only to the harness.
+    #[cfg(feature = "harness")]
+    pub const COMPUTE_STORAGE: Self = Self::STORAGE;
+    #[cfg(not(feature = "harness"))]
+    pub(crate) const COMPUTE_STORAGE: Self = Self::STORAGE;
+    const STORAGE: Self = Self {
         stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
         access: vk::AccessFlags2::from_raw(
             vk::AccessFlags2::SHADER_STORAGE_READ.as_raw() | vk::AccessFlags2::SHADER_STORAGE_WRITE.as_raw(),
         ),
+        layout: vk::ImageLayout::GENERAL,
+    };
+    /// Read as a storage image (`imageLoad`) by compute shaders, in GENERAL.
+    pub const COMPUTE_STORAGE_READ: Self = Self {
+        stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
+        access: vk::AccessFlags2::SHADER_STORAGE_READ,
         layout: vk::ImageLayout::GENERAL,
     };
     /// Sampled or fetched by compute shaders. (`SHADER_READ` rather than its subset
@@ -328,6 +339,18 @@ pub struct ComputePipeline {
 }
 
 impl ComputePipeline {
+    /// No pipeline (destroying it does nothing): a placeholder until the real one is made.
+    #[cfg(feature = "harness")]
+    pub(crate) fn null() -> Self {
+        Self {
+            pipeline: vk::Pipeline::null(),
+            layout: vk::PipelineLayout::null(),
+            set_layout: vk::DescriptorSetLayout::null(),
+            bindings: Vec::new(),
+            push_size: 0,
+        }
+    }
+
     /// Builds the pipeline from embedded SPIR-V; `bindings` are (descriptor type, count) of
     /// bindings 0, 1, ...; `specialization` gives (constant_id, value) of specialisation
     /// constants as 32-bit words (booleans as 0 or 1).
