@@ -9,6 +9,10 @@ use crate::error::{Error, Result};
 pub enum Levels {
     /// Exactly this many (1 = single-resolution), clamped to what the extent allows.
     Fixed(u32),
+    /// Every level the extent allows (up to 16); each frame dispatches the coarse levels the
+    /// radius reaches at the nearest depth ([`crate::Mssao::levels_dispatched`]), so the
+    /// levels follow the radius as the view projects it, at any resolution.
+    AsNeeded,
     /// Just enough that the coarsest level's capped kernel (`r_max` texels of that level)
     /// covers the radius of influence projected at `reference_depth` eye units: the closest
     /// distance at which large-scale AO should still be captured whole.
@@ -241,7 +245,7 @@ impl Settings {
                 check("levels.reference_depth", reference_depth, reference_depth > 0.0, "a finite eye depth > 0")?;
                 check("levels.fov_y", fov_y, fov_y > 0.0 && fov_y < std::f32::consts::PI, "0 < fov_y < pi radians")?;
             }
-            Levels::Fixed(_) => {}
+            Levels::Fixed(_) | Levels::AsNeeded => {}
         }
         check("radius", self.radius, self.radius > 0.0, "a finite radius > 0 scene units")?;
         check("r_max", self.r_max, (1.0..=8.0).contains(&self.r_max), "1 to 8 texels")?;
@@ -316,6 +320,9 @@ impl Settings {
         let limit = max_levels(width, height);
         let (wanted, why) = match self.levels {
             Levels::Fixed(n) => (n, format!("{n} levels as set")),
+            Levels::AsNeeded => {
+                (limit.min(16), format!("{} levels, those the radius reaches dispatched", limit.min(16)))
+            }
             Levels::Auto { reference_depth, fov_y } => {
                 let proj_y = 1.0 / (0.5 * fov_y).tan();
                 let pixels = 0.5 * height as f32 * proj_y * self.radius / reference_depth;

@@ -297,6 +297,28 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         };
         out.push((format!("levels {levels}, r_max {r_max}, {finest_samples} finest samples, interleaved"), settings));
     }
+    // Levels as the radius needs them (Levels::AsNeeded) at each density and finest disk.
+    for estimator in [Estimator::Published, Estimator::Horizon] {
+        for (r_max, finest_samples, interleave) in [
+            (3.0, 0, true),
+            (5.0, 0, true),
+            (5.0, 4, true),
+            (8.0, 4, true),
+            (5.0, 8, true),
+            (5.0, 16, false),
+            (8.0, 16, false),
+        ] {
+            let settings = {
+                let mut s = base;
+                (s.levels, s.estimator, s.r_max, s.finest_samples, s.interleave) =
+                    (Levels::AsNeeded, estimator, r_max, finest_samples, interleave);
+                s
+            };
+            let name = if estimator == Estimator::Horizon { "horizon, " } else { "" };
+            let lace = if interleave { ", interleaved" } else { "" };
+            out.push((format!("{name}as needed, r_max {r_max}, {finest_samples} finest{lace}"), settings));
+        }
+    }
     // The horizon estimator (Settings::estimator) beside the published default.
     let horizon = {
         let mut s = base;
@@ -855,7 +877,9 @@ fn evaluate_radius(
     let bar = progress_bar((args.frames + 2) as u64, &format!("{}, radius {radius}, timing rounds", view.name));
     for round in 0..args.frames + 2 {
         for (module, times) in modules.iter_mut().zip(&mut module_times) {
-            let inputs = gbuffer.inputs(0, *camera, None);
+            // A still camera after the first round, as an engine's steady state: the module then
+            // leaves out the levels no texel reaches (the output is the same either way).
+            let inputs = gbuffer.inputs(0, *camera, (round > 0).then_some(*camera));
             harness.one_shot(|cmd| module.record(cmd, &inputs))??;
             gbuffer.module_recorded();
             let timings = module.timings(0)?.ok_or("no timestamps")?;
@@ -897,7 +921,7 @@ fn evaluate_radius(
         entries.push(Entry {
             method: "MSSAO".into(),
             label: label.clone(),
-            config: format!("{label}; {}", module.levels().reason),
+            config: format!("{label}; {}, {} dispatched", module.levels().reason, module.levels_dispatched()),
             ms: median(times.iter().map(|round| round.iter().map(|(_, ms)| ms).sum()).collect()),
             passes,
             error: compare(&ao, &gt.ao),
