@@ -327,3 +327,211 @@ impl LevelPush {
 
 const _: () = assert!(std::mem::size_of::<FrameConstants>() == 2 * 64 + 7 * 16);
 const _: () = assert!(std::mem::size_of::<LevelPush>() == 24);
+
+/// The eye-space reconstruction, the projected radius and the reprojection against their
+/// written definitions: each expected value comes from projecting points with the camera's own
+/// glam matrices (or from hand arithmetic), never from the function under test.
+#[cfg(all(test, feature = "harness"))]
+mod tests {
+    use super::*;
+    use crate::reference::settings_with;
+    use glam::{Vec3, Vec4};
+
+    fn image(format: vk::Format, w: u32, h: u32) -> InputImage {
+        InputImage {
+            image: vk::Image::null(),
+            view: vk::ImageView::null(),
+            format,
+            extent: vk::Extent2D { width: w, height: h },
+            last_access: ImageAccess::UNDEFINED,
+        }
+    }
+
+    /// The constants of a frame of `w` x `h` with `camera` (and `previous`, history valid).
+    fn constants(settings: &Settings, camera: Camera, previous: Option<Camera>, w: u32, h: u32) -> FrameConstants {
+        let inputs = FrameInputs {
+            frame_index: 0,
+            depth: image(vk::Format::D32_SFLOAT, w, h),
+            normal: Some(image(vk::Format::R16G16B16A16_SFLOAT, w, h)),
+            camera,
+            previous_camera: previous,
+        };
+        let sequence = FrameSequence { history_valid: previous.is_some(), number: 0 };
+        FrameConstants::new(settings, vk::Extent2D { width: w, height: h }, &inputs, sequence).unwrap()
+    }
+
+    /// A TAA-style jitter: the projection followed by a shift of (jx, jy) pixels of a `w` x `h`
+    /// image in normalised device coordinates.
+    fn jittered(projection: Mat4, jx: f32, jy: f32, w: u32, h: u32) -> Mat4 {
+        Mat4::from_translation(Vec3::new(2.0 * jx / w as f32, 2.0 * jy / h as f32, 0.0)) * projection
+    }
+
+    fn reverse_finite(fov: f32, aspect: f32, near: f32, far: f32) -> Mat4 {
+        let f = 1.0 / (0.5 * fov).tan();
+        Mat4::from_cols(
+            Vec4::new(f / aspect, 0.0, 0.0, 0.0),
+            Vec4::new(0.0, f, 0.0, 0.0),
+            Vec4::new(0.0, 0.0, near / (far - near), -1.0),
+            Vec4::new(0.0, 0.0, near * far / (far - near), 0.0),
+        )
+    }
+
+    /// Projections of every kind the contract allows, for a `w` x `h` image, with their depth
+    /// convention.
+    fn projections(w: u32, h: u32) -> Vec<(&'static str, Mat4, DepthConvention)> {
+        let aspect = w as f32 / h as f32;
+        let standard = Mat4::perspective_rh(1.0, aspect, 0.1, 100.0);
+        vec![
+            ("standard", standard, DepthConvention::Standard),
+            ("standard, jittered", jittered(standard, 0.37, -0.21, w, h), DepthConvention::Standard),
+            ("reverse finite", reverse_finite(0.8, aspect, 0.05, 500.0), DepthConvention::Reverse),
+            (
+                "reverse infinite, jittered",
+                jittered(Mat4::perspective_infinite_reverse_rh(1.2, aspect, 0.1), -0.45, 0.3, w, h),
+                DepthConvention::Reverse,
+            ),
+        ]
+    }
+
+    const EXTENTS: [(u32, u32); 3] = [(64, 64), (96, 64), (40, 72)];
+
+    #[test]
+    fn eye_position_and_depth_invert_the_projection_at_every_texel_centre() {
+        for (w, h) in EXTENTS {
+            for (name, projection, depth) in projections(w, h) {
+                let s = settings_with(|s| s.depth = depth);
+                let camera = Camera { view: Mat4::IDENTITY, projection };
+                let fc = constants(&s, camera, None, w, h);
+                for scale in [1u32, 2, 8] {
+                    for (p, d) in [([0, 0], 0.7f32), ([3, 5], 2.5), ([w as i32 / scale as i32 - 1, 1], 11.0)] {
+                        let pos = fc.eye_position(p, scale, d);
+                        assert!((pos.z + d).abs() <= 1e-6 * d, "{name}: z {} at depth {d}", pos.z);
+                        // The point projects onto the centre of texel p of the level of `scale`,
+                        // in Vulkan's viewport mapping ((ndc + 1) / 2 * extent, y down).
+                        let clip = projection * pos.extend(1.0);
+                        let ndc = clip.truncate() / clip.w;
+                        let px = (ndc.x + 1.0) * 0.5 * w as f32 / scale as f32;
+                        let py = (ndc.y + 1.0) * 0.5 * h as f32 / scale as f32;
+                        let (ex, ey) = (p[0] as f32 + 0.5, p[1] as f32 + 0.5);
+                        assert!(
+                            (px - ex).abs() < 1e-3 && (py - ey).abs() < 1e-3,
+                            "{name} {w}x{h}, scale {scale}, texel {p:?}: projects to ({px}, {py})"
+                        );
+                        // The depth-buffer value the projection writes there reads back as d.
+                        let back = fc.eye_depth(ndc.z);
+                        assert!((back - d).abs() <= 2e-4 * d, "{name}: depth {d} reads back as {back}");
+                    }
+                }
+                let sky = if depth == DepthConvention::Standard { 1.0 } else { 0.0 };
+                assert_eq!(fc.eye_depth(sky), 0.0, "{name}: sky");
+            }
+        }
+    }
+
+    #[test]
+    fn eye_position_matches_hand_arithmetic_off_centre() {
+        // P00 = 2, P11 = 3, P20 = 0.5, P21 = -0.25 on a 4 x 2 image. Texel (3, 1) at depth 2:
+        // u = 3.5 / 4, v = 1.5 / 2, ndc (0.75, 0.5); x = 2 (0.75 + 0.5) / 2, y = 2 (0.5 - 0.25) / 3.
+        let projection = Mat4::from_cols(
+            Vec4::new(2.0, 0.0, 0.0, 0.0),
+            Vec4::new(0.0, 3.0, 0.0, 0.0),
+            Vec4::new(0.5, -0.25, -1.0, -1.0),
+            Vec4::new(0.0, 0.0, -0.2, 0.0),
+        );
+        let fc = constants(&Settings::default(), Camera { view: Mat4::IDENTITY, projection }, None, 4, 2);
+        let pos = fc.eye_position([3, 1], 1, 2.0);
+        assert!((pos - Vec3::new(1.25, 1.0 / 6.0, -2.0)).length() < 1e-6, "{pos}");
+        // Depth: d = P32 / (raw + P22) = -0.2 / (raw - 1): raw 0.9 is depth 2.
+        assert!((fc.eye_depth(0.9) - 2.0).abs() < 1e-5, "{}", fc.eye_depth(0.9));
+        // Level of scale 2: texel (1, 0) is centred on the full-resolution point (3, 1), the
+        // corner its four children share: ndc (0.5, 0), x = 2 (0.5 + 0.5) / 2, y = 2 (0 - 0.25) / 3.
+        let coarse = fc.eye_position([1, 0], 2, 2.0);
+        assert!((coarse - Vec3::new(1.0, -1.0 / 6.0, -2.0)).length() < 1e-6, "{coarse}");
+    }
+
+    /// The radius d_max projected at eye depth d: the pixels between two points d_max apart
+    /// across the view at that depth, measured by projecting them, in texels of the level.
+    fn measured_radius(projection: Mat4, h: u32, d: f32, d_max: f32, scale: u32) -> f32 {
+        let pixel_y = |p: Vec3| {
+            let clip = projection * p.extend(1.0);
+            (clip.y / clip.w + 1.0) * 0.5 * h as f32
+        };
+        (pixel_y(Vec3::new(0.2, 0.1 + d_max, -d)) - pixel_y(Vec3::new(0.2, 0.1, -d))).abs() / scale as f32
+    }
+
+    #[test]
+    fn projected_radius_is_the_radius_measured_on_screen_capped_at_r_max() {
+        for (w, h) in EXTENTS {
+            for (name, projection, depth) in projections(w, h) {
+                for (radius, r_max) in [(1.0, 8.0), (0.3, 5.0), (2.5, 3.0)] {
+                    let s = settings_with(|s| {
+                        s.depth = depth;
+                        s.radius = radius;
+                        s.r_max = r_max;
+                    });
+                    let fc = constants(&s, Camera { view: Mat4::IDENTITY, projection }, None, w, h);
+                    for scale in [1u32, 2, 4, 16] {
+                        for d in [0.5f32, 3.0, 40.0] {
+                            let want = measured_radius(projection, h, d, radius, scale).min(r_max);
+                            let got = fc.projected_radius(d, scale);
+                            assert!(
+                                (got - want).abs() <= 1e-4 * want.max(1.0),
+                                "{name} {w}x{h}, d_max {radius}, scale {scale}, depth {d}: {got} != {want}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        // By hand: 64 texels high, P11 = 2, d_max 1 at depth 4: 0.5 * 64 * 2 / 4 = 16 texels at
+        // full resolution, 4 at scale 4; capped at 8.
+        let s = settings_with(|s| s.r_max = 8.0);
+        let projection = Mat4::from_cols(
+            Vec4::new(1.0, 0.0, 0.0, 0.0),
+            Vec4::new(0.0, 2.0, 0.0, 0.0),
+            Vec4::new(0.0, 0.0, -1.0, -1.0),
+            Vec4::new(0.0, 0.0, -0.2, 0.0),
+        );
+        let fc = constants(&s, Camera { view: Mat4::IDENTITY, projection }, None, 128, 64);
+        assert_eq!(fc.projected_radius(4.0, 4), 4.0);
+        assert_eq!(fc.projected_radius(4.0, 1), 8.0);
+    }
+
+    #[test]
+    fn the_reprojection_maps_current_eye_space_to_the_previous_cameras_clip_space() {
+        let (w, h) = (96, 64);
+        let aspect = w as f32 / h as f32;
+        let current = Camera {
+            view: Mat4::look_at_rh(Vec3::new(1.0, 2.0, 5.0), Vec3::ZERO, Vec3::Y),
+            projection: jittered(Mat4::perspective_rh(1.0, aspect, 0.1, 100.0), 0.3, -0.4, w, h),
+        };
+        let previous = Camera {
+            view: Mat4::look_at_rh(Vec3::new(1.4, 1.9, 4.6), Vec3::new(0.2, 0.1, -0.1), Vec3::Y),
+            projection: jittered(Mat4::perspective_rh(1.0, aspect, 0.1, 100.0), -0.2, 0.45, w, h),
+        };
+        let m = reprojection(&current, &previous);
+        let fc = constants(&Settings::default(), current, Some(previous), w, h);
+        assert_eq!(fc.reproject, m.to_cols_array_2d(), "the frame's constants carry the reprojection");
+        assert_eq!(fc.history_valid, 1);
+        for world in [Vec3::ZERO, Vec3::new(1.0, 0.5, -2.0), Vec3::new(-1.5, 0.0, 1.0), Vec3::new(0.3, 1.2, 2.0)] {
+            let eye = current.view.transform_point3(world);
+            let want = previous.projection * previous.view * world.extend(1.0);
+            let got = m * eye.extend(1.0);
+            let (want_ndc, got_ndc) = (want.truncate() / want.w, got.truncate() / got.w);
+            assert!((got.w - want.w).abs() <= 1e-5 * want.w, "{world}: w {} != {}", got.w, want.w);
+            assert!((got_ndc - want_ndc).length() < 1e-5, "{world}: ndc {got_ndc} != {want_ndc}");
+        }
+        // A static camera reprojects onto itself; without history (or temporal filter) the
+        // matrix is the identity and history is off.
+        let m = reprojection(&current, &current);
+        let eye = Vec3::new(0.4, -0.3, -3.0);
+        let clip = m * eye.extend(1.0);
+        let want = current.projection * eye.extend(1.0);
+        assert!((clip - want).length() < 1e-5, "{clip} != {want}");
+        let fc = constants(&Settings::default(), current, None, w, h);
+        assert_eq!((fc.reproject, fc.history_valid), (Mat4::IDENTITY.to_cols_array_2d(), 0));
+        let off = settings_with(|s| s.temporal_weight = None);
+        let fc = constants(&off, current, Some(previous), w, h);
+        assert_eq!((fc.reproject, fc.history_valid), (Mat4::IDENTITY.to_cols_array_2d(), 0));
+    }
+}

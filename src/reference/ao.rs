@@ -280,3 +280,116 @@ pub fn blur(fc: &CpuFrame, level: &ChainLevel, raw: &[[f32; 2]], p: [i32; 2]) ->
     }
     acc / wsum
 }
+
+/// The falloff, the occlusion term and the finest disk's reach against their written formulas,
+/// with hand-computed values.
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::harness::synthetic::cpu_frame;
+    use crate::reference::settings_with;
+    use crate::Camera;
+    use glam::Mat4;
+
+    fn frame_with_radius(radius: f32) -> CpuFrame {
+        let s = settings_with(|s| s.radius = radius);
+        let camera = Camera { view: Mat4::IDENTITY, projection: Mat4::perspective_rh(1.0, 1.0, 0.1, 100.0) };
+        cpu_frame(&s, camera, 16, 16, true).unwrap()
+    }
+
+    #[test]
+    fn the_falloff_is_one_minus_the_squared_distance_over_the_squared_radius() {
+        // d_max = 2: rho(d) = 1 - d^2 / 4, 0 from d = 2 on.
+        let fc = frame_with_radius(2.0);
+        for (dist2, want) in [(0.0, 1.0), (1.0, 0.75), (2.0, 0.5), (3.0, 0.25), (4.0, 0.0), (9.0, 0.0)] {
+            let got = falloff(&fc, dist2);
+            assert!((got - want).abs() < 1e-6, "rho at d^2 = {dist2}: {got}, want {want}");
+        }
+    }
+
+    #[test]
+    fn the_occlusion_term_is_the_falloff_times_the_cosine() {
+        let fc = frame_with_radius(2.0);
+        let n = Vec3::Z;
+        // |v| = 1, cos 0.8, rho 1 - 1/4: 0.6. |v| = 0.5, cos 0.8, rho 1 - 0.25/4: 0.75.
+        // |v| = 2: rho 0. Below the tangent plane: 0. In it: 0.
+        for (v, want) in [
+            (Vec3::new(0.0, 0.6, 0.8), 0.6),
+            (Vec3::new(0.0, 0.3, 0.4), 0.75),
+            (Vec3::new(-0.3, 0.0, 0.4), 0.75),
+            (Vec3::new(1.2, 0.0, 1.6), 0.0),
+            (Vec3::new(0.3, 0.0, -0.4), 0.0),
+            (Vec3::new(0.3, 0.4, 0.0), 0.0),
+        ] {
+            let got = occlusion_term(&fc, n, v);
+            assert!((got - want).abs() < 1e-6, "v {v}: {got}, want {want}");
+        }
+    }
+
+    #[test]
+    fn the_horizon_estimators_falloff_is_the_same_rho() {
+        // One ring sample at |v| = 0.5 with n . v / |v| = 0.8: u = 0.64, rho = 1 - 0.25 / 4,
+        // and the level's AO is rho u over its one sector: 0.6. At |v| = 1: u = 0.64,
+        // rho = 0.75: 0.48.
+        let fc = frame_with_radius(2.0);
+        for (v, want) in [(Vec3::new(0.0, 0.3, 0.4), 0.6), (Vec3::new(0.6, 0.0, 0.8), 0.48)] {
+            let mut h = Horizon::new(Vec3::Z);
+            h.add(&fc, Vec3::Z, v, true, true);
+            assert!((h.result() - want).abs() < 1e-6, "v {v}: {}, want {want}", h.result());
+        }
+    }
+
+    /// A receiver facing the camera at eye depth `depth` in the middle of a `w` x `h` image
+    /// whose other texels are all `height` nearer: the finest level's AO there against the
+    /// Poisson disk scaled by the radius projected by hand (0.5 h P11 d_max / depth), each
+    /// offset rounded to the texel it lands in, and the published term written out.
+    fn finest_disk_case(w: u32, h: u32, depth: f32, height: f32) {
+        let fov = 60f32.to_radians();
+        let projection = Mat4::perspective_rh(fov, w as f32 / h as f32, 0.1, 100.0);
+        let s = settings_with(|s| s.r_max = 8.0);
+        let fc = cpu_frame(&s, Camera { view: Mat4::IDENTITY, projection }, w, h, true).unwrap();
+        let c = projection.to_cols_array_2d();
+        let raw = |d: f32| c[3][2] / d - c[2][2];
+        let p = [w as i32 / 2, h as i32 / 2];
+        let at = |q: [i32; 2]| (q[1] * w as i32 + q[0]) as usize;
+        let mut g = GBuffer {
+            width: w,
+            height: h,
+            depth: vec![raw(depth - height); (w * h) as usize],
+            normal: vec![Vec3::Z; (w * h) as usize],
+        };
+        g.depth[at(p)] = raw(depth);
+        let eye_depths: Vec<f32> = g.depth.iter().map(|&z| fc.constants.eye_depth(z)).collect();
+
+        let (f_y, f_x) = (1.0 / (0.5 * fov).tan(), 1.0 / (0.5 * fov).tan() / (w as f32 / h as f32));
+        let r = 0.5 * h as f32 * f_y * s.radius / depth;
+        assert!(r < s.r_max, "the case must not be capped: r {r}");
+        let position = |q: [i32; 2], d: f32| {
+            let ndc_x = (q[0] as f32 + 0.5) / w as f32 * 2.0 - 1.0;
+            let ndc_y = (q[1] as f32 + 0.5) / h as f32 * 2.0 - 1.0;
+            Vec3::new(d * ndc_x / f_x, d * ndc_y / f_y, -d)
+        };
+        let (mut sum, mut count) = (0.0, 0.0);
+        for k in &poisson_disk()[..s.finest_samples as usize] {
+            let q = [(p[0] as f32 + 0.5 + k.x * r).floor() as i32, (p[1] as f32 + 0.5 + k.y * r).floor() as i32];
+            if q == p {
+                continue;
+            }
+            let v = position(q, depth - height) - position(p, depth);
+            sum += v.z.max(0.0) / v.length() * (1.0 - v.dot(v) / (s.radius * s.radius)).max(0.0);
+            count += 1.0;
+        }
+        let [ao, got_count] = ao_poisson(&fc, &g, &eye_depths, p, eye_depths[at(p)], Vec3::Z);
+        assert_eq!(got_count, count, "{w}x{h}: samples counted");
+        assert!((ao - sum / count).abs() < 1e-4, "{w}x{h}: finest AO {ao}, want {}", sum / count);
+    }
+
+    #[test]
+    fn the_finest_disk_reaches_the_projected_radius() {
+        // r = 0.5 * 32 * 1.732 / 4.4 = 6.3 texels: the disk's rim lies about d_max away from
+        // the receiver, where rho vanishes; a shorter reach weighs its samples higher.
+        finest_disk_case(32, 32, 4.4, 0.3);
+        finest_disk_case(48, 32, 4.4, 0.3);
+        finest_disk_case(32, 48, 6.0, 0.5);
+    }
+}

@@ -174,6 +174,15 @@ pub struct FrameResult {
     pub history: Vec<u32>,
 }
 
+/// The default settings with `edit` applied, for the unit tests: fields set one by one, not
+/// by a struct literal.
+#[cfg(test)]
+pub(crate) fn settings_with(edit: impl FnOnce(&mut Settings)) -> Settings {
+    let mut s = Settings::default();
+    edit(&mut s);
+    s
+}
+
 /// How the reference stores the per-level values and the output between stages.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Precision {

@@ -41,3 +41,95 @@ pub fn temporal_blend(fc: &CpuFrame, pos: Vec3, ao: f32, w: i32, h: i32, history
     let weight = fc.constants.history_weight;
     weight * history_ao(texel) + (1.0 - weight) * ao
 }
+
+/// The history test and the blend against their written definitions, with a reprojection
+/// matrix and history written by hand.
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::FrameConstants;
+    use crate::passes::ShaderVariant;
+    use crate::Settings;
+
+    const W: i32 = 8;
+    const H: i32 = 6;
+
+    /// Previous clip space from current eye space: the previous camera `shift` along its eye x
+    /// from the current one, projection P00 = P11 = 1 (clip.w = -z).
+    fn frame(shift: f32, tolerance: f32) -> CpuFrame {
+        let projection = Mat4::from_cols(
+            Vec4::new(1.0, 0.0, 0.0, 0.0),
+            Vec4::new(0.0, 1.0, 0.0, 0.0),
+            Vec4::new(0.0, 0.0, -1.0, -1.0),
+            Vec4::new(0.0, 0.0, -0.1, 0.0),
+        );
+        let reproject = projection * Mat4::from_translation(Vec3::new(-shift, 0.0, 0.0));
+        let constants = FrameConstants {
+            reproject: reproject.to_cols_array_2d(),
+            history_weight: 0.6,
+            history_valid: 1,
+            history_depth_tolerance: tolerance,
+            ..Default::default()
+        };
+        CpuFrame { constants, variant: ShaderVariant::new(&Settings::default(), None) }
+    }
+
+    /// A history of `W` x `H` texels holding `ao` at eye depth `depth` at texel `t` only (the
+    /// others full occlusion at depth 1000, which no test accepts).
+    fn history(t: [i32; 2], ao: f32, depth: f32) -> Vec<u32> {
+        let mut h = vec![pack_history(1.0, 1000.0); (W * H) as usize];
+        h[(t[1] * W + t[0]) as usize] = pack_history(ao, depth);
+        h
+    }
+
+    #[test]
+    fn the_history_packs_occlusion_in_ten_bits_and_depth_in_twenty_two() {
+        let t = pack_history(512.0 / 1023.0, 2.5);
+        assert_eq!(history_ao(t), 512.0 / 1023.0);
+        assert_eq!(history_depth(t), 2.5); // 2.5 has a short mantissa: exact
+        assert!((history_depth(pack_history(0.0, 3.1)) / 3.1 - 1.0).abs() < 6.2e-5);
+        assert_eq!(history_ao(pack_history(1.7, 1.0)), 1.0);
+        assert_eq!(history_ao(pack_history(-0.2, 1.0)), 0.0);
+    }
+
+    #[test]
+    fn the_blend_reads_the_texel_the_point_was_at_and_tests_its_depth() {
+        let ao = 0.25;
+        let stored = 512.0 / 1023.0;
+        let blended = 0.6 * stored + 0.4 * ao;
+        // (0.3, -0.2, -2): ndc (0.15, -0.1), uv (0.575, 0.45): texel (4, 2) of 8 x 6.
+        let pos = Vec3::new(0.3, -0.2, -2.0);
+        let fc = frame(0.0, 0.01);
+        // Relative depth differences 0.5% accepted, 1.5% rejected, on both sides.
+        for (d_prev, want) in [(2.01, blended), (1.99, blended), (2.03, ao), (1.97, ao), (4.0, ao), (0.0, ao)] {
+            let got = temporal_blend(&fc, pos, ao, W, H, &history([4, 2], stored, d_prev));
+            assert!((got - want).abs() < 1e-6, "previous depth {d_prev}: {got}, want {want}");
+        }
+        // The tolerance is the setting's: at 5%, 3% is accepted and 6% rejected.
+        let fc = frame(0.0, 0.05);
+        for (d_prev, want) in [(2.06, blended), (1.94, blended), (2.13, ao), (1.87, ao)] {
+            let got = temporal_blend(&fc, pos, ao, W, H, &history([4, 2], stored, d_prev));
+            assert!((got - want).abs() < 1e-6, "tolerance 5%, previous depth {d_prev}: {got}, want {want}");
+        }
+        // Non-finite history depths are rejected.
+        for bits in [0x7FC0_0000u32, 0x7F80_0000] {
+            let mut h = history([4, 2], stored, 2.0);
+            h[(2 * W + 4) as usize] = bits | 1023;
+            assert_eq!(temporal_blend(&fc, pos, ao, W, H, &h), ao, "history depth bits {bits:#x}");
+        }
+        // The previous camera 0.5 to the right: previous eye (-0.2, -0.2, -2), ndc (-0.1, -0.1),
+        // uv (0.45, 0.45): texel (3, 2); the texel it is at now no longer holds it.
+        let fc = frame(0.5, 0.01);
+        let got = temporal_blend(&fc, pos, ao, W, H, &history([3, 2], stored, 2.0));
+        assert!((got - blended).abs() < 1e-6, "moved camera: {got}, want {blended}");
+        assert_eq!(temporal_blend(&fc, pos, ao, W, H, &history([4, 2], stored, 2.0)), ao);
+        // Off the previous screen (ndc x = 1.1), behind the previous camera, or no history.
+        let far_right = Vec3::new(2.7, 0.0, -2.0); // previous eye x 2.2, ndc 1.1
+        assert_eq!(temporal_blend(&fc, far_right, ao, W, H, &vec![pack_history(1.0, 2.0); (W * H) as usize]), ao);
+        let behind = Vec3::new(0.0, 0.0, 1.0);
+        assert_eq!(temporal_blend(&fc, behind, ao, W, H, &vec![pack_history(1.0, -1.0); (W * H) as usize]), ao);
+        let mut off = frame(0.0, 0.01);
+        off.constants.history_valid = 0;
+        assert_eq!(temporal_blend(&off, pos, ao, W, H, &history([4, 2], stored, 2.0)), ao);
+    }
+}
