@@ -1,0 +1,393 @@
+//! Oracles that share no code with the module or its CPU reference: the reprojection, the
+//! history's depth test, the projected radius and the bilateral normal weight checked end to end
+//! on the GPU (under the validation gate) against what the cameras and the written formulas say,
+//! each with its expected values computed here from glam's matrices and first principles. Most
+//! of the suite holds the GPU to its twin, which cannot see a formula both write wrong the same
+//! way; these can.
+
+mod common;
+
+use glam::{Mat4, Vec3};
+use mssao::harness::synthetic::{self as scene, Prim};
+use mssao::harness::TestEngine;
+use mssao::reference::{history_ao, history_depth, pack_history, GBuffer};
+use mssao::{Camera, Estimator, ImageAccess, Levels, Mssao, OutputValue, Settings};
+
+/// The default settings with `edit` applied (fields set one by one, not by a struct literal).
+fn settings_with(edit: impl FnOnce(&mut Settings)) -> Settings {
+    let mut s = Settings::default();
+    edit(&mut s);
+    s
+}
+
+const FOV_Y: f32 = std::f32::consts::FRAC_PI_3; // scene::camera's 60 degrees
+
+/// The wall z = 0, facing +z.
+fn wall() -> Vec<Prim> {
+    vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }]
+}
+
+/// A camera at `eye` looking down -z, with `projection`.
+fn facing_the_wall(eye: Vec3, projection: Mat4) -> Camera {
+    Camera { view: Mat4::look_at_rh(eye, eye - Vec3::Z, Vec3::Y), projection }
+}
+
+/// A TAA-style jitter: `projection` followed by a shift of (jx, jy) pixels of a `w` x `h`
+/// image in normalised device coordinates.
+fn jittered(projection: Mat4, jx: f32, jy: f32, w: u32, h: u32) -> Mat4 {
+    Mat4::from_translation(Vec3::new(2.0 * jx / w as f32, 2.0 * jy / h as f32, 0.0)) * projection
+}
+
+/// Uploads `history` as the history the module's next frame reads.
+fn plant_history(e: &TestEngine, module: &Mssao, history: &[u32]) {
+    let bytes: Vec<u8> = history.iter().flat_map(|v| v.to_le_bytes()).collect();
+    e.h.upload_image(module.debug_images().history, &bytes, ImageAccess::COMPUTE_STORAGE).unwrap();
+}
+
+/// Eye depth of every texel of `g` as `camera`'s projection wrote it (0: sky), from the
+/// projection's own depth terms.
+fn eye_depths(g: &GBuffer, camera: &Camera) -> Vec<f32> {
+    let c = camera.projection.to_cols_array_2d();
+    g.depth.iter().map(|&z| if z == 1.0 { 0.0 } else { c[3][2] / (z + c[2][2]) }).collect()
+}
+
+/// A different value per texel (neighbours differ by 37/1023 across, 101/1023 down), in the
+/// history's 10-bit steps.
+fn pattern(x: u32, y: u32) -> f32 {
+    ((x * 37 + y * 101) % 1024) as f32 / 1023.0
+}
+
+/// Where the surface seen through the centre of texel (x, y) of `current` was in `previous`:
+/// the continuous pixel coordinates (centres at +0.5), found by unprojecting the texel's ray,
+/// hitting the wall z = 0 and projecting the hit with the previous camera.
+fn previous_pixel(current: &Camera, previous: &Camera, x: u32, y: u32, w: u32, h: u32) -> [f32; 2] {
+    let ndc = Vec3::new((x as f32 + 0.5) / w as f32 * 2.0 - 1.0, (y as f32 + 0.5) / h as f32 * 2.0 - 1.0, 0.0);
+    let to_world = (current.projection * current.view).inverse();
+    let a = to_world.project_point3(ndc.with_z(0.2));
+    let b = to_world.project_point3(ndc.with_z(0.6));
+    let hit = a + (b - a) * (-a.z / (b.z - a.z));
+    let clip = previous.projection * previous.view * hit.extend(1.0);
+    [(clip.x / clip.w + 1.0) * 0.5 * w as f32, (clip.y / clip.w + 1.0) * 0.5 * h as f32]
+}
+
+/// Reprojection end to end: the previous frame's history holds a different occlusion at every
+/// texel (at its true depth), the camera moves by a known amount, and every texel of the
+/// output must hold the occlusion of the texel its surface point was at, blended with the
+/// current frame's single-frame AO by the weight (or that AO alone where the point was off the
+/// previous screen).
+#[test]
+fn the_temporal_filter_reads_history_where_each_surface_point_was() {
+    let (w, h) = (64, 48);
+    let aspect = w as f32 / h as f32;
+    let projection = Mat4::perspective_rh(FOV_Y, aspect, 0.1, 100.0);
+    let eye = Vec3::new(0.0, 0.0, 4.0);
+    let a = facing_the_wall(eye, projection);
+    // At depth 4 a texel is 2 * 4 / (P00 * w) units across: moves of whole texels keep the
+    // texel centres on texel centres.
+    let texel = 2.0 * 4.0 / (projection.x_axis.x * w as f32);
+    let cases: Vec<(&str, Camera, Camera)> = vec![
+        ("translation of 3 and -2 texels", a, facing_the_wall(eye + Vec3::new(3.0, -2.0, 0.0) * texel, projection)),
+        ("translation towards the wall", a, facing_the_wall(eye + Vec3::new(0.29, -0.19, -0.3), projection)),
+        ("rotation of about 3 texels", a, Camera { view: Mat4::from_rotation_y(-3.0 * texel / 4.0) * a.view, ..a }),
+        (
+            "jittered projections",
+            facing_the_wall(eye, jittered(projection, -0.3, 0.25, w, h)),
+            facing_the_wall(eye, jittered(projection, 0.3, -0.35, w, h)),
+        ),
+    ];
+    let weight = 0.6;
+    let settings = settings_with(|s| {
+        s.output = OutputValue::Occlusion;
+        s.temporal_weight = Some(weight);
+    });
+    let mut e = common::engine(scene::raycast(&wall(), &a, w, h, 1.0));
+    let mut module = e.module(settings).unwrap();
+    for (name, previous, current) in cases {
+        // The previous frame's history: the pattern, at the previous camera's eye depths.
+        e.gbuffer = scene::raycast(&wall(), &previous, w, h, 1.0);
+        let depth = eye_depths(&e.gbuffer, &previous);
+        let planted: Vec<u32> = (0..w * h).map(|i| pack_history(pattern(i % w, i / w), depth[i as usize])).collect();
+        // The current frame alone (a cut), then with the planted history.
+        e.gbuffer = scene::raycast(&wall(), &current, w, h, 1.0);
+        e.upload().unwrap();
+        e.frame(&mut module, 0, current, None).unwrap();
+        let single = e.read_output(&module).unwrap();
+        plant_history(&e, &module, &planted);
+        e.frame(&mut module, 1, current, Some(previous)).unwrap();
+        let out = e.read_output(&module).unwrap();
+
+        let (mut moved, mut off_screen, mut worst) = (0, 0, (0.0f32, 0u32));
+        for y in 0..h {
+            for x in 0..w {
+                let i = (y * w + x) as usize;
+                let [px, py] = previous_pixel(&current, &previous, x, y, w, h);
+                // Within 0.02 texel of a texel edge the texel is rounding's choice: skipped.
+                let near_edge = |v: f32| (v - v.round()).abs() < 0.02;
+                if near_edge(px) || near_edge(py) {
+                    continue;
+                }
+                let (sx, sy) = (px.floor(), py.floor());
+                let want = if sx >= 0.0 && sy >= 0.0 && sx < w as f32 && sy < h as f32 {
+                    moved += usize::from((sx as u32, sy as u32) != (x, y));
+                    weight * history_ao(planted[(sy as u32 * w + sx as u32) as usize]) + (1.0 - weight) * single[i]
+                } else {
+                    off_screen += 1;
+                    single[i]
+                };
+                let err = (out[i] - want).abs();
+                if err > worst.0 {
+                    worst = (err, y * w + x);
+                }
+            }
+        }
+        eprintln!("{name}: {moved} texels read another texel's history, {off_screen} off screen, worst {worst:?}");
+        // f16 output (2.4e-4 near 0.5) and the single frame's own f16 rounding (measured: 2.4e-4).
+        assert!(
+            worst.0 < 1e-3,
+            "{name}: texel {} holds {}, not the history of where its point was (off by {})",
+            worst.1,
+            out[worst.1 as usize],
+            worst.0
+        );
+        assert!(moved > (w * h / 2) as usize, "{name}: the camera should move most texels: {moved}");
+    }
+    common::finish(e, module);
+}
+
+/// Disocclusion end to end, both sides of the tolerance: a static camera whose history holds
+/// the right depth off by a known factor, in bands of rows. Within the tolerance the output is
+/// the weighted blend; beyond it (a nearer or farther surface) it is the single-frame AO.
+#[test]
+fn history_from_another_surface_is_rejected_and_history_within_the_tolerance_blends() {
+    let (w, h) = (48, 40);
+    let camera = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0);
+    let prims = vec![
+        Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y },
+        Prim::Sphere { center: Vec3::new(0.0, 1.0, 0.0), radius: 1.0 },
+    ];
+    let mut e = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+    let weight = 0.6;
+    // (tolerance, depth factors accepted, factors rejected)
+    let cases = [(0.01, [0.992, 1.008], [0.988, 1.012, 0.5, 1.6]), (0.05, [0.96, 1.04], [0.94, 1.06, 0.5, 1.6])];
+    for (tolerance, accepted, rejected) in cases {
+        let settings = settings_with(|s| {
+            s.output = OutputValue::Occlusion;
+            s.temporal_weight = Some(weight);
+            s.temporal_depth_tolerance = tolerance;
+        });
+        let mut module = e.module(settings).unwrap();
+        e.frame(&mut module, 0, camera, None).unwrap();
+        let single = e.read_output(&module).unwrap();
+        let written = e.read_history(&module).unwrap();
+        // Row bands of 5: each factor in turn.
+        let factors: Vec<(f32, bool)> =
+            accepted.iter().map(|&f| (f, true)).chain(rejected.iter().map(|&f| (f, false))).collect();
+        let band = |i: usize| factors[(i / w as usize / 5) % factors.len()];
+        let planted: Vec<u32> = written
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| pack_history(pattern(i as u32 % w, i as u32 / w), history_depth(t) * band(i).0))
+            .collect();
+        plant_history(&e, &module, &planted);
+        e.frame(&mut module, 1, camera, Some(camera)).unwrap();
+        let out = e.read_output(&module).unwrap();
+        let (mut blended, mut kept) = (0, 0);
+        for (i, &t) in written.iter().enumerate() {
+            if history_depth(t) == 0.0 {
+                continue; // sky
+            }
+            let (factor, accept) = band(i);
+            let want = if accept { weight * history_ao(planted[i]) + (1.0 - weight) * single[i] } else { single[i] };
+            assert!(
+                (out[i] - want).abs() < 1.5e-3,
+                "tolerance {tolerance}, history depth x {factor} at texel {i}: {} (single {}, history {}), want {want}",
+                out[i],
+                single[i],
+                history_ao(planted[i])
+            );
+            // Only texels where the two differ tell a blend from a rejection.
+            if (weight * history_ao(planted[i]) - weight * single[i]).abs() > 0.01 {
+                if accept {
+                    blended += 1;
+                } else {
+                    kept += 1;
+                }
+            }
+        }
+        eprintln!("tolerance {tolerance}: {blended} texels blended, {kept} kept their own AO");
+        assert!(blended > 300 && kept > 600, "too few telling texels: {blended} blended, {kept} kept");
+        module.destroy();
+    }
+    common::assert_no_messages(e.finish());
+}
+
+/// Odd offsets -r..r of the dense grid: 2 floor((r + 1) / 2) of them.
+fn odd_offsets(r: f32) -> f32 {
+    2.0 * ((r + 1.0) / 2.0).floor()
+}
+
+/// The projected radius end to end, where no cap applies: a wall facing the camera at the
+/// depth where d_max projects to `r1` texels of level 1 (r1 = d_max h P11 / (4 depth), P11 =
+/// 1 / tan 30 degrees), three levels, `r_max` 8. The published grid takes the odd offsets
+/// within the radius on each axis, so each interior texel of level 2 counts odd_offsets(r1 / 2)^2
+/// samples and level 1 adds its own odd_offsets(r1)^2. The radii lie within 10% below or above
+/// an odd offset (5.25, 6.75, 3.3), so a radius 10% off in either direction changes a count.
+#[test]
+fn the_coarse_levels_sample_counts_follow_the_radius_projected_by_hand() {
+    let mut e =
+        common::engine(scene::raycast(&wall(), &scene::camera(Vec3::Z, Vec3::ZERO, 1.0, 0.1, 100.0), 8, 8, 1.0));
+    let focal_y = 1.0 / (0.5 * FOV_Y).tan();
+    let mut checked = 0;
+    for (w, h) in [(64u32, 64u32), (96, 64), (48, 80)] {
+        for r1 in [5.25f32, 6.75, 3.3] {
+            let settings = settings_with(|s| {
+                s.output = OutputValue::Occlusion;
+                s.temporal_weight = None;
+                s.levels = Levels::Fixed(3);
+                s.r_max = 8.0;
+            });
+            let depth = settings.radius * h as f32 * focal_y / (4.0 * r1);
+            let camera = scene::camera(Vec3::new(0.0, 0.0, depth), Vec3::ZERO, w as f32 / h as f32, 0.1, 100.0);
+            e.gbuffer = scene::raycast(&wall(), &camera, w, h, 1.0);
+            e.upload().unwrap();
+            let mut module = e.module(settings).unwrap();
+            e.frame(&mut module, 0, camera, None).unwrap();
+            let r2 = r1 / 2.0;
+            let own = [odd_offsets(r1).powi(2), odd_offsets(r2).powi(2)];
+            for (level, want) in [(1usize, own[0] + own[1]), (2, own[1])] {
+                let values = e.read_level_ao(&module, level).unwrap();
+                let (lw, lh) = ((w >> level) as i32, (h >> level) as i32);
+                // Interior texels: every sample of theirs (and of the coarser texels they
+                // upsample) inside the level.
+                let margin = [0, 8, 4][level];
+                for y in margin..lh - margin {
+                    for x in margin..lw - margin {
+                        let count = values[(y * lw + x) as usize][2];
+                        assert_eq!(
+                            count, want,
+                            "{w}x{h}, r1 {r1} (wall at depth {depth}): level {level} texel ({x}, {y}) counts {count} samples"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+            module.destroy();
+        }
+    }
+    assert!(checked > 2000, "only {checked} texels checked");
+    common::assert_no_messages(e.finish());
+}
+
+/// The bilateral normal weight end to end: a wall facing the camera at one depth (so the depth
+/// weight is 1 everywhere) whose left half has normals tilted 70 degrees towards +x. The left
+/// half's samples to its right rise above its tangent plane and occlude it at every level;
+/// the right half (normals facing the camera) has samples only in its tangent plane, AO 0 at
+/// every level of its own. What reaches the right half's texels next to the crease comes
+/// through the blur and the upsample, which weigh the left half's texels by
+/// ((cos 70 + 1.1) / 2.1)^8 = 0.017 against 1: it must stay a small fraction of the left's AO.
+#[test]
+fn the_normal_weight_keeps_coarse_ao_from_bleeding_across_a_crease() {
+    let (w, h) = (64, 48);
+    let camera = scene::camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, w as f32 / h as f32, 0.1, 100.0);
+    let mut g = scene::raycast(&wall(), &camera, w, h, 1.0);
+    let tilt = 70f32.to_radians();
+    let crease = w / 2; // a multiple of 16: no coarse texel of 5 levels straddles it
+    for (i, n) in g.normal.iter_mut().enumerate() {
+        if (i as u32 % w) < crease {
+            *n = Vec3::new(tilt.sin(), 0.0, tilt.cos());
+        }
+    }
+    let mut e = common::engine(g);
+    let settings = settings_with(|s| {
+        s.output = OutputValue::Occlusion;
+        s.temporal_weight = None;
+    });
+    let mut module = e.module(settings).unwrap();
+    e.frame(&mut module, 0, camera, None).unwrap();
+    let out = e.read_output(&module).unwrap();
+    let rows = 8..h - 8;
+    let at = |x: u32, y: u32| out[(y * w + x) as usize];
+    let mean = |xs: std::ops::Range<u32>| {
+        let n = (xs.len() * rows.len()) as f32;
+        rows.clone().flat_map(|y| xs.clone().map(move |x| (x, y))).map(|(x, y)| at(x, y)).sum::<f32>() / n
+    };
+    let left = mean(crease - 4..crease);
+    let right_max = rows.clone().flat_map(|y| (crease..crease + 2).map(move |x| at(x, y))).fold(0.0f32, f32::max);
+    let far_right = mean(crease + 8..w - 8);
+    eprintln!("left of the crease {left}, right of it up to {right_max}, far right {far_right}");
+    assert!(left > 0.2, "the tilted half should be occluded: {left}");
+    assert!(far_right < 1e-3, "the half facing the camera should be open: {far_right}");
+    assert!(right_max < 0.1 * left, "the left's AO bleeds across the crease: {right_max} (left {left})");
+    common::finish(e, module);
+}
+
+/// The corner's closed form: a floor point at distance k d_max from a wall meeting it at 90
+/// degrees has AO (2/pi) [pi/4 (1 + 2k^2) - 3/2 k sqrt(1 - k^2) - (1/2 + k^2) asin k].
+fn corner_closed_form(k: f32) -> f32 {
+    if k >= 1.0 {
+        return 0.0;
+    }
+    let pi = std::f32::consts::PI;
+    2.0 / pi * (pi / 4.0 * (1.0 + 2.0 * k * k) - 1.5 * k * (1.0 - k * k).sqrt() - (0.5 + k * k) * k.asin())
+}
+
+/// The inner corner against its closed form with each estimator's bias tested apart from its
+/// error: the sign and size of the bias, relative to the mean truth, within a window around
+/// what it measured, and the mean |error| within a few points of what it measured, so that
+/// both bounds are tight where the whole-pipeline bounds of tests/module.rs are loose.
+#[test]
+fn each_estimators_bias_at_a_corner_has_its_measured_sign_and_size() {
+    let (w, h) = (128, 96);
+    let camera = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.0, 0.5), w as f32 / h as f32, 0.1, 100.0);
+    let prims =
+        vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y }, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }];
+    let mut e = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+    let to_world = camera.view.inverse();
+    let depth = eye_depths(&e.gbuffer, &camera);
+    let c = camera.projection.to_cols_array_2d();
+    // (estimator, bias window, largest mean |error|), relative to the mean truth, around what
+    // each measured here (the texels and size of tests/module.rs's corner): published +12.7%
+    // (each neighbour on the wall counts at its full cosine) with mean |error| 22.7%, horizon
+    // +23.9% (each octant takes the highest horizon of its samples) with 24.5%. A GPU that
+    // differs from the reference by its 1e-3 moves them by under 1%.
+    let cases = [(Estimator::Published, 0.10..0.155, 0.25), (Estimator::Horizon, 0.21..0.27, 0.27)];
+    for (estimator, bias_window, error_bound) in cases {
+        let settings = settings_with(|s| {
+            s.output = OutputValue::Occlusion;
+            s.temporal_weight = None;
+            s.estimator = estimator;
+        });
+        let mut module = e.module(settings).unwrap();
+        e.frame(&mut module, 0, camera, None).unwrap();
+        let out = e.read_output(&module).unwrap();
+        let (mut err, mut bias, mut truth, mut count) = (0.0, 0.0, 0.0, 0);
+        for y in 12..h - 12 {
+            for x in 12..w - 12 {
+                let i = (y * w + x) as usize;
+                let d = depth[i];
+                if d == 0.0 {
+                    continue;
+                }
+                let ndc = [(x as f32 + 0.5) / w as f32 * 2.0 - 1.0, (y as f32 + 0.5) / h as f32 * 2.0 - 1.0];
+                let eye = Vec3::new(d * (ndc[0] + c[2][0]) / c[0][0], d * (ndc[1] + c[2][1]) / c[1][1], -d);
+                let world = to_world.transform_point3(eye);
+                // Floor texels within d_max of the wall.
+                if world.y.abs() > 1e-3 || !(0.0..1.0).contains(&world.z) {
+                    continue;
+                }
+                let want = corner_closed_form(world.z);
+                err += (out[i] - want).abs();
+                bias += out[i] - want;
+                truth += want;
+                count += 1;
+            }
+        }
+        module.destroy();
+        let (err, bias) = (err / truth, bias / truth);
+        eprintln!("{estimator:?}: {count} floor texels, relative bias {bias:+.4}, mean |error| {err:.4}");
+        assert!(count > 300, "{estimator:?}: only {count} floor texels");
+        assert!(bias_window.contains(&bias), "{estimator:?}: relative bias {bias} outside {bias_window:?}");
+        assert!(err < error_bound, "{estimator:?}: relative mean |error| {err} above {error_bound}");
+    }
+    common::assert_no_messages(e.finish());
+}
