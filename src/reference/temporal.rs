@@ -54,16 +54,16 @@ mod tests {
     const W: i32 = 8;
     const H: i32 = 6;
 
-    /// Previous clip space from current eye space: the previous camera `shift` along its eye x
+    /// Previous clip space from current eye space: the previous camera `shift` (in eye space)
     /// from the current one, projection P00 = P11 = 1 (clip.w = -z).
-    fn frame(shift: f32, tolerance: f32) -> CpuFrame {
+    fn frame(shift: Vec3, tolerance: f32) -> CpuFrame {
         let projection = Mat4::from_cols(
             Vec4::new(1.0, 0.0, 0.0, 0.0),
             Vec4::new(0.0, 1.0, 0.0, 0.0),
             Vec4::new(0.0, 0.0, -1.0, -1.0),
             Vec4::new(0.0, 0.0, -0.1, 0.0),
         );
-        let reproject = projection * Mat4::from_translation(Vec3::new(-shift, 0.0, 0.0));
+        let reproject = projection * Mat4::from_translation(-shift);
         let constants = FrameConstants {
             reproject: reproject.to_cols_array_2d(),
             history_weight: 0.6,
@@ -99,14 +99,14 @@ mod tests {
         let blended = 0.6 * stored + 0.4 * ao;
         // (0.3, -0.2, -2): ndc (0.15, -0.1), uv (0.575, 0.45): texel (4, 2) of 8 x 6.
         let pos = Vec3::new(0.3, -0.2, -2.0);
-        let fc = frame(0.0, 0.01);
+        let fc = frame(Vec3::ZERO, 0.01);
         // Relative depth differences 0.5% accepted, 1.5% rejected, on both sides.
         for (d_prev, want) in [(2.01, blended), (1.99, blended), (2.03, ao), (1.97, ao), (4.0, ao), (0.0, ao)] {
             let got = temporal_blend(&fc, pos, ao, W, H, &history([4, 2], stored, d_prev));
             assert!((got - want).abs() < 1e-6, "previous depth {d_prev}: {got}, want {want}");
         }
         // The tolerance is the setting's: at 5%, 3% is accepted and 6% rejected.
-        let fc = frame(0.0, 0.05);
+        let fc = frame(Vec3::ZERO, 0.05);
         for (d_prev, want) in [(2.06, blended), (1.94, blended), (2.13, ao), (1.87, ao)] {
             let got = temporal_blend(&fc, pos, ao, W, H, &history([4, 2], stored, d_prev));
             assert!((got - want).abs() < 1e-6, "tolerance 5%, previous depth {d_prev}: {got}, want {want}");
@@ -119,16 +119,24 @@ mod tests {
         }
         // The previous camera 0.5 to the right: previous eye (-0.2, -0.2, -2), ndc (-0.1, -0.1),
         // uv (0.45, 0.45): texel (3, 2); the texel it is at now no longer holds it.
-        let fc = frame(0.5, 0.01);
+        let fc = frame(Vec3::X * 0.5, 0.01);
         let got = temporal_blend(&fc, pos, ao, W, H, &history([3, 2], stored, 2.0));
         assert!((got - blended).abs() < 1e-6, "moved camera: {got}, want {blended}");
         assert_eq!(temporal_blend(&fc, pos, ao, W, H, &history([4, 2], stored, 2.0)), ao);
+        // The previous camera 0.2 behind: previous eye (0.3, -0.2, -2.2), ndc (0.136, -0.091),
+        // uv (0.568, 0.455): texel (4, 2), whose depth is tested against the previous depth 2.2,
+        // not the current 2.
+        let fc = frame(Vec3::Z * 0.2, 0.01);
+        let got = temporal_blend(&fc, pos, ao, W, H, &history([4, 2], stored, 2.2));
+        assert!((got - blended).abs() < 1e-6, "camera moved back: {got}, want {blended}");
+        assert_eq!(temporal_blend(&fc, pos, ao, W, H, &history([4, 2], stored, 2.0)), ao);
+        let fc = frame(Vec3::X * 0.5, 0.01);
         // Off the previous screen (ndc x = 1.1), behind the previous camera, or no history.
         let far_right = Vec3::new(2.7, 0.0, -2.0); // previous eye x 2.2, ndc 1.1
         assert_eq!(temporal_blend(&fc, far_right, ao, W, H, &vec![pack_history(1.0, 2.0); (W * H) as usize]), ao);
         let behind = Vec3::new(0.0, 0.0, 1.0);
         assert_eq!(temporal_blend(&fc, behind, ao, W, H, &vec![pack_history(1.0, -1.0); (W * H) as usize]), ao);
-        let mut off = frame(0.0, 0.01);
+        let mut off = frame(Vec3::ZERO, 0.01);
         off.constants.history_valid = 0;
         assert_eq!(temporal_blend(&off, pos, ao, W, H, &history([4, 2], stored, 2.0)), ao);
     }
