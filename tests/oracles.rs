@@ -11,7 +11,7 @@ use glam::{Mat4, Vec3};
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::harness::TestEngine;
 use mssao::reference::{history_ao, history_depth, pack_history, GBuffer};
-use mssao::{Camera, Estimator, ImageAccess, Levels, Mssao, OutputValue, Settings};
+use mssao::{Camera, DepthConvention, Estimator, ImageAccess, Levels, Mssao, OutputValue, Settings};
 
 /// The default settings with `edit` applied (fields set one by one, not by a struct literal).
 fn settings_with(edit: impl FnOnce(&mut Settings)) -> Settings {
@@ -44,11 +44,11 @@ fn plant_history(e: &TestEngine, module: &Mssao, history: &[u32]) {
     e.h.upload_image(module.debug_images().history, &bytes, ImageAccess::COMPUTE_STORAGE).unwrap();
 }
 
-/// Eye depth of every texel of `g` as `camera`'s projection wrote it (0: sky), from the
-/// projection's own depth terms.
-fn eye_depths(g: &GBuffer, camera: &Camera) -> Vec<f32> {
+/// Eye depth of every texel of `g` as `camera`'s projection wrote it (0: sky, depth `sky`),
+/// from the projection's own depth terms.
+fn eye_depths(g: &GBuffer, camera: &Camera, sky: f32) -> Vec<f32> {
     let c = camera.projection.to_cols_array_2d();
-    g.depth.iter().map(|&z| if z == 1.0 { 0.0 } else { c[3][2] / (z + c[2][2]) }).collect()
+    g.depth.iter().map(|&z| if z == sky { 0.0 } else { c[3][2] / (z + c[2][2]) }).collect()
 }
 
 /// A different value per texel (neighbours differ by 37/1023 across, 101/1023 down), in the
@@ -74,41 +74,66 @@ fn previous_pixel(current: &Camera, previous: &Camera, x: u32, y: u32, w: u32, h
 /// texel (at its true depth), the camera moves by a known amount, and every texel of the
 /// output must hold the occlusion of the texel its surface point was at, blended with the
 /// current frame's single-frame AO by the weight (or that AO alone where the point was off the
-/// previous screen).
+/// previous screen). Standard Z, and reverse Z with an infinite far plane.
 #[test]
 fn the_temporal_filter_reads_history_where_each_surface_point_was() {
     let (w, h) = (64, 48);
     let aspect = w as f32 / h as f32;
-    let projection = Mat4::perspective_rh(FOV_Y, aspect, 0.1, 100.0);
+    let standard = Mat4::perspective_rh(FOV_Y, aspect, 0.1, 100.0);
+    let reverse = Mat4::perspective_infinite_reverse_rh(FOV_Y, aspect, 0.1);
     let eye = Vec3::new(0.0, 0.0, 4.0);
-    let a = facing_the_wall(eye, projection);
+    let a = facing_the_wall(eye, standard);
     // At depth 4 a texel is 2 * 4 / (P00 * w) units across: moves of whole texels keep the
     // texel centres on texel centres.
-    let texel = 2.0 * 4.0 / (projection.x_axis.x * w as f32);
-    let cases: Vec<(&str, Camera, Camera)> = vec![
-        ("translation of 3 and -2 texels", a, facing_the_wall(eye + Vec3::new(3.0, -2.0, 0.0) * texel, projection)),
-        ("translation towards the wall", a, facing_the_wall(eye + Vec3::new(0.29, -0.19, -0.3), projection)),
-        ("rotation of about 3 texels", a, Camera { view: Mat4::from_rotation_y(-3.0 * texel / 4.0) * a.view, ..a }),
+    let texel = 2.0 * 4.0 / (standard.x_axis.x * w as f32);
+    let cases: Vec<(&str, DepthConvention, Camera, Camera)> = vec![
+        (
+            "translation of 3 and -2 texels",
+            DepthConvention::Standard,
+            a,
+            facing_the_wall(eye + Vec3::new(3.0, -2.0, 0.0) * texel, standard),
+        ),
+        (
+            "translation towards the wall",
+            DepthConvention::Standard,
+            a,
+            facing_the_wall(eye + Vec3::new(0.29, -0.19, -0.3), standard),
+        ),
+        (
+            "rotation of about 3 texels",
+            DepthConvention::Standard,
+            a,
+            Camera { view: Mat4::from_rotation_y(-3.0 * texel / 4.0) * a.view, ..a },
+        ),
         (
             "jittered projections",
-            facing_the_wall(eye, jittered(projection, -0.3, 0.25, w, h)),
-            facing_the_wall(eye, jittered(projection, 0.3, -0.35, w, h)),
+            DepthConvention::Standard,
+            facing_the_wall(eye, jittered(standard, -0.3, 0.25, w, h)),
+            facing_the_wall(eye, jittered(standard, 0.3, -0.35, w, h)),
+        ),
+        (
+            "reverse Z, jittered, moving away and across",
+            DepthConvention::Reverse,
+            facing_the_wall(eye, jittered(reverse, 0.2, -0.3, w, h)),
+            facing_the_wall(eye + Vec3::new(-0.13, 0.21, 0.4), jittered(reverse, -0.4, 0.1, w, h)),
         ),
     ];
     let weight = 0.6;
-    let settings = settings_with(|s| {
-        s.output = OutputValue::Occlusion;
-        s.temporal_weight = Some(weight);
-    });
     let mut e = common::engine(scene::raycast(&wall(), &a, w, h, 1.0));
-    let mut module = e.module(settings).unwrap();
-    for (name, previous, current) in cases {
+    for (name, convention, previous, current) in cases {
+        let settings = settings_with(|s| {
+            s.output = OutputValue::Occlusion;
+            s.temporal_weight = Some(weight);
+            s.depth = convention;
+        });
+        let mut module = e.module(settings).unwrap();
+        let sky = if convention == DepthConvention::Standard { 1.0 } else { 0.0 };
         // The previous frame's history: the pattern, at the previous camera's eye depths.
-        e.gbuffer = scene::raycast(&wall(), &previous, w, h, 1.0);
-        let depth = eye_depths(&e.gbuffer, &previous);
+        e.gbuffer = scene::raycast(&wall(), &previous, w, h, sky);
+        let depth = eye_depths(&e.gbuffer, &previous, sky);
         let planted: Vec<u32> = (0..w * h).map(|i| pack_history(pattern(i % w, i / w), depth[i as usize])).collect();
         // The current frame alone (a cut), then with the planted history.
-        e.gbuffer = scene::raycast(&wall(), &current, w, h, 1.0);
+        e.gbuffer = scene::raycast(&wall(), &current, w, h, sky);
         e.upload().unwrap();
         e.frame(&mut module, 0, current, None).unwrap();
         let single = e.read_output(&module).unwrap();
@@ -116,7 +141,7 @@ fn the_temporal_filter_reads_history_where_each_surface_point_was() {
         e.frame(&mut module, 1, current, Some(previous)).unwrap();
         let out = e.read_output(&module).unwrap();
 
-        let (mut moved, mut off_screen, mut worst) = (0, 0, (0.0f32, 0u32));
+        let (mut moved, mut off_screen, mut wrong, mut worst) = (0, 0, 0, (0.0f32, 0u32));
         for y in 0..h {
             for x in 0..w {
                 let i = (y * w + x) as usize;
@@ -135,6 +160,7 @@ fn the_temporal_filter_reads_history_where_each_surface_point_was() {
                     single[i]
                 };
                 let err = (out[i] - want).abs();
+                wrong += usize::from(err >= 1e-3);
                 if err > worst.0 {
                     worst = (err, y * w + x);
                 }
@@ -144,14 +170,15 @@ fn the_temporal_filter_reads_history_where_each_surface_point_was() {
         // f16 output (2.4e-4 near 0.5) and the single frame's own f16 rounding (measured: 2.4e-4).
         assert!(
             worst.0 < 1e-3,
-            "{name}: texel {} holds {}, not the history of where its point was (off by {})",
+            "{name}: {wrong} texels do not hold the history of where their point was; texel {} holds {}, off by {}",
             worst.1,
             out[worst.1 as usize],
             worst.0
         );
         assert!(moved > (w * h / 2) as usize, "{name}: the camera should move most texels: {moved}");
+        module.destroy();
     }
-    common::finish(e, module);
+    common::assert_no_messages(e.finish());
 }
 
 /// Disocclusion end to end, both sides of the tolerance: a static camera whose history holds
@@ -343,7 +370,7 @@ fn each_estimators_bias_at_a_corner_has_its_measured_sign_and_size() {
         vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y }, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }];
     let mut e = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
     let to_world = camera.view.inverse();
-    let depth = eye_depths(&e.gbuffer, &camera);
+    let depth = eye_depths(&e.gbuffer, &camera, 1.0);
     let c = camera.projection.to_cols_array_2d();
     // (estimator, bias window, largest mean |error|), relative to the mean truth, around what
     // each measured here (the texels and size of tests/module.rs's corner): published +12.7%
