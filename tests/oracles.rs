@@ -358,63 +358,141 @@ fn corner_closed_form(k: f32) -> f32 {
     2.0 / pi * (pi / 4.0 * (1.0 + 2.0 * k * k) - 1.5 * k * (1.0 - k * k).sqrt() - (0.5 + k * k) * k.asin())
 }
 
-/// The inner corner against its closed form with each estimator's bias tested apart from its
-/// error: the sign and size of the bias, relative to the mean truth, within a window around
-/// what it measured, and the mean |error| within a few points of what it measured, so that
-/// both bounds are tight where the whole-pipeline bounds of tests/module.rs are loose.
-#[test]
-fn each_estimators_bias_at_a_corner_has_its_measured_sign_and_size() {
-    let (w, h) = (128, 96);
-    let camera = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.0, 0.5), w as f32 / h as f32, 0.1, 100.0);
-    let prims =
-        vec![Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y }, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }];
-    let mut e = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
-    let to_world = camera.view.inverse();
-    let depth = eye_depths(&e.gbuffer, &camera, 1.0);
-    let c = camera.projection.to_cols_array_2d();
-    // (estimator, bias window, largest mean |error|), relative to the mean truth, around what
-    // each measured here (the texels and size of tests/module.rs's corner): published +12.7%
-    // (each neighbour on the wall counts at its full cosine) with mean |error| 22.7%, horizon
-    // +23.9% (each octant takes the highest horizon of its samples) with 24.5%. A GPU that
-    // differs from the reference by its 1e-3 moves them by under 1%.
-    let cases = [(Estimator::Published, 0.10..0.155, 0.25), (Estimator::Horizon, 0.21..0.27, 0.27)];
-    for (estimator, bias_window, error_bound) in cases {
-        let settings = settings_with(|s| {
-            s.output = OutputValue::Occlusion;
-            s.temporal_weight = None;
-            s.estimator = estimator;
-        });
-        let mut module = e.module(settings).unwrap();
-        e.frame(&mut module, 0, camera, None).unwrap();
-        let out = e.read_output(&module).unwrap();
-        let (mut err, mut bias, mut truth, mut count) = (0.0, 0.0, 0.0, 0);
-        for y in 12..h - 12 {
-            for x in 12..w - 12 {
-                let i = (y * w + x) as usize;
-                let d = depth[i];
-                if d == 0.0 {
-                    continue;
-                }
-                let ndc = [(x as f32 + 0.5) / w as f32 * 2.0 - 1.0, (y as f32 + 0.5) / h as f32 * 2.0 - 1.0];
-                let eye = Vec3::new(d * (ndc[0] + c[2][0]) / c[0][0], d * (ndc[1] + c[2][1]) / c[1][1], -d);
-                let world = to_world.transform_point3(eye);
-                // Floor texels within d_max of the wall.
-                if world.y.abs() > 1e-3 || !(0.0..1.0).contains(&world.z) {
-                    continue;
-                }
-                let want = corner_closed_form(world.z);
-                err += (out[i] - want).abs();
-                bias += out[i] - want;
-                truth += want;
-                count += 1;
+/// The definition's AO at a floor point (normal +y) at distance `x` in front of a step face
+/// (the solid x < 0 up to `height`): (1/pi) int rho(t) cos dw over the directions that hit the
+/// face within d_max = 1, by midpoint quadrature over cosine-weighted directions (as
+/// tests/module.rs's `definition_ao`), tabulated at `n` distances in [0, 1].
+fn step_table(height: f32, n: usize) -> Vec<f32> {
+    let (n_theta, n_phi) = (256, 512);
+    let mut dirs = Vec::new();
+    for i in 0..n_theta {
+        let c = ((i as f64 + 0.5) / n_theta as f64).sqrt() as f32;
+        let s = (1.0 - c * c).sqrt();
+        for j in 0..n_phi {
+            let phi = (j as f32 + 0.5) / n_phi as f32 * std::f32::consts::TAU;
+            let dir = Vec3::new(s * phi.cos(), c, s * phi.sin());
+            if dir.x < 0.0 {
+                dirs.push(dir);
             }
         }
-        module.destroy();
-        let (err, bias) = (err / truth, bias / truth);
-        eprintln!("{estimator:?}: {count} floor texels, relative bias {bias:+.4}, mean |error| {err:.4}");
-        assert!(count > 300, "{estimator:?}: only {count} floor texels");
-        assert!(bias_window.contains(&bias), "{estimator:?}: relative bias {bias} outside {bias_window:?}");
-        assert!(err < error_bound, "{estimator:?}: relative mean |error| {err} above {error_bound}");
+    }
+    (0..n)
+        .map(|k| {
+            let x = k as f32 / (n - 1) as f32;
+            let sum: f64 = dirs
+                .iter()
+                .filter_map(|d| {
+                    let t = x / -d.x;
+                    (t * d.y < height && t < 1.0).then(|| f64::from(1.0 - t * t))
+                })
+                .sum();
+            (sum / (n_theta * n_phi) as f64) as f32
+        })
+        .collect()
+}
+
+/// Linear interpolation in a table over [0, 1]; 0 beyond it.
+fn interpolate(table: &[f32], x: f32) -> f32 {
+    if !(0.0..1.0).contains(&x) {
+        return 0.0;
+    }
+    let f = x * (table.len() - 1) as f32;
+    let k = f.floor() as usize;
+    table[k] + (table[k + 1] - table[k]) * (f - k as f32)
+}
+
+/// An inner corner and a step against the definition (the corner's closed form, the step's
+/// quadrature), with each estimator's bias tested apart from its error: the bias's sign and
+/// size, relative to the mean truth, within a window around what it measured, and the mean
+/// |error| within a few points of what it measured, so that both bounds are tight where the
+/// whole-pipeline bounds of tests/module.rs (25-35%) are loose. Same texels and size as there.
+#[test]
+fn each_estimators_bias_at_a_corner_and_a_step_has_its_measured_sign_and_size() {
+    let (w, h) = (128, 96);
+    let aspect = w as f32 / h as f32;
+    let floor = Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y };
+    let step_height = 0.4;
+    let step = step_table(step_height, 129);
+    // The quadrature against the closed form of the corner (a step of infinite height).
+    let corner_quadrature = step_table(1e6, 5);
+    for (k, &q) in corner_quadrature.iter().enumerate().skip(1) {
+        let x = k as f32 / 4.0;
+        assert!((q - corner_closed_form(x)).abs() < 2e-3, "x {x}: {q} vs {}", corner_closed_form(x));
+    }
+    // The step's table is fine enough: its midpoints against the quadrature itself.
+    let mid = step_table(step_height, 257);
+    let interpolation = (0..256).map(|k| (interpolate(&step, k as f32 / 256.0) - mid[k]).abs()).fold(0.0, f32::max);
+    assert!(interpolation < 2e-3, "the step's table interpolates within {interpolation}");
+
+    // (name, scene, camera, the truth at a floor point and its distance from the occluder,
+    // and per estimator (published, horizon) the bias window and the largest mean |error|.)
+    type Case<'a> = (&'static str, Vec<Prim>, Camera, Box<dyn Fn(Vec3) -> (f32, f32) + 'a>, [(f32, f32, f32); 2]);
+    let cases: Vec<Case> = vec![
+        // Measured: published bias +12.7% (each neighbour on the wall counts at its full
+        // cosine), mean |error| 22.7%; horizon +23.9% (each octant takes the highest horizon of
+        // its samples), 24.5%.
+        (
+            "inner corner",
+            vec![floor, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }],
+            scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.0, 0.5), aspect, 0.1, 100.0),
+            Box::new(|p: Vec3| (corner_closed_form(p.z), p.z)),
+            [(0.10, 0.155, 0.25), (0.21, 0.27, 0.27)],
+        ),
+        // Measured: published +10.7%, mean |error| 25.1%; horizon +2.3%, 16.0%.
+        (
+            "step",
+            vec![floor, Prim::Cuboid { min: Vec3::new(-20.0, 0.0, -20.0), max: Vec3::new(0.0, step_height, 20.0) }],
+            scene::camera(Vec3::new(4.0, 2.5, 0.0), Vec3::new(0.5, 0.0, 0.0), aspect, 0.1, 100.0),
+            Box::new(|p: Vec3| (interpolate(&step, p.x), p.x)),
+            [(0.085, 0.13, 0.27), (0.005, 0.045, 0.18)],
+        ),
+    ];
+    let mut e = common::engine(scene::raycast(&cases[0].1, &cases[0].2, w, h, 1.0));
+    for (name, prims, camera, truth, bounds) in &cases {
+        e.gbuffer = scene::raycast(prims, camera, w, h, 1.0);
+        e.upload().unwrap();
+        let to_world = camera.view.inverse();
+        let depth = eye_depths(&e.gbuffer, camera, 1.0);
+        let c = camera.projection.to_cols_array_2d();
+        for (estimator, (low, high, error_bound)) in [Estimator::Published, Estimator::Horizon].into_iter().zip(*bounds)
+        {
+            let settings = settings_with(|s| {
+                s.output = OutputValue::Occlusion;
+                s.temporal_weight = None;
+                s.estimator = estimator;
+            });
+            let mut module = e.module(settings).unwrap();
+            e.frame(&mut module, 0, *camera, None).unwrap();
+            let out = e.read_output(&module).unwrap();
+            module.destroy();
+            let (mut err, mut bias, mut total, mut count) = (0.0, 0.0, 0.0, 0);
+            for y in 12..h - 12 {
+                for x in 12..w - 12 {
+                    let i = (y * w + x) as usize;
+                    let d = depth[i];
+                    if d == 0.0 {
+                        continue;
+                    }
+                    let ndc = [(x as f32 + 0.5) / w as f32 * 2.0 - 1.0, (y as f32 + 0.5) / h as f32 * 2.0 - 1.0];
+                    let eye = Vec3::new(d * (ndc[0] + c[2][0]) / c[0][0], d * (ndc[1] + c[2][1]) / c[1][1], -d);
+                    let world = to_world.transform_point3(eye);
+                    let (want, reach) = truth(world);
+                    // Floor texels within d_max of the occluder.
+                    if world.y.abs() > 1e-3 || !(0.0..1.0).contains(&reach) {
+                        continue;
+                    }
+                    err += (out[i] - want).abs();
+                    bias += out[i] - want;
+                    total += want;
+                    count += 1;
+                }
+            }
+            let (err, bias) = (err / total, bias / total);
+            eprintln!("{name}, {estimator:?}: {count} floor texels, relative bias {bias:+.4}, mean |error| {err:.4}");
+            assert!(count > 300, "{name}, {estimator:?}: only {count} floor texels");
+            assert!((low..high).contains(&bias), "{name}, {estimator:?}: relative bias {bias} outside {low}..{high}");
+            assert!(err < error_bound, "{name}, {estimator:?}: relative mean |error| {err} above {error_bound}");
+        }
     }
     common::assert_no_messages(e.finish());
 }
