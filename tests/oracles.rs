@@ -120,6 +120,7 @@ fn the_temporal_filter_reads_history_where_each_surface_point_was() {
     ];
     let weight = 0.6;
     let mut e = common::engine(scene::raycast(&wall(), &a, w, h, 1.0));
+    let mut failures = Vec::new();
     for (name, convention, previous, current) in cases {
         let settings = settings_with(|s| {
             s.output = OutputValue::Occlusion;
@@ -160,7 +161,7 @@ fn the_temporal_filter_reads_history_where_each_surface_point_was() {
                     single[i]
                 };
                 let err = (out[i] - want).abs();
-                wrong += usize::from(err >= 1e-3);
+                wrong += usize::from(err.is_nan() || err >= 1e-3);
                 if err > worst.0 {
                     worst = (err, y * w + x);
                 }
@@ -168,16 +169,17 @@ fn the_temporal_filter_reads_history_where_each_surface_point_was() {
         }
         eprintln!("{name}: {moved} texels read another texel's history, {off_screen} off screen, worst {worst:?}");
         // f16 output (2.4e-4 near 0.5) and the single frame's own f16 rounding (measured: 2.4e-4).
-        assert!(
-            worst.0 < 1e-3,
-            "{name}: {wrong} texels do not hold the history of where their point was; texel {} holds {}, off by {}",
-            worst.1,
-            out[worst.1 as usize],
-            worst.0
-        );
+        if wrong > 0 {
+            failures.push(format!(
+                "{name}: {wrong} texels do not hold the history of where their point was; texel {} holds {}, off by {}",
+                worst.1, out[worst.1 as usize], worst.0
+            ));
+        }
         assert!(moved > (w * h / 2) as usize, "{name}: the camera should move most texels: {moved}");
         module.destroy();
     }
+    // Every case runs before any fails, so that a failure reports them all.
+    assert!(failures.is_empty(), "{}", failures.join("; "));
     common::assert_no_messages(e.finish());
 }
 
@@ -332,6 +334,7 @@ fn the_normal_weight_keeps_coarse_ao_from_bleeding_across_a_crease() {
     let mut module = e.module(settings).unwrap();
     e.frame(&mut module, 0, camera, None).unwrap();
     let out = e.read_output(&module).unwrap();
+    assert!(out.iter().all(|v| v.is_finite()), "non-finite output");
     let rows = 8..h - 8;
     let at = |x: u32, y: u32| out[(y * w + x) as usize];
     let mean = |xs: std::ops::Range<u32>| {
@@ -448,6 +451,7 @@ fn each_estimators_bias_at_a_corner_and_a_step_has_its_measured_sign_and_size() 
         ),
     ];
     let mut e = common::engine(scene::raycast(&cases[0].1, &cases[0].2, w, h, 1.0));
+    let mut failures = Vec::new();
     for (name, prims, camera, truth, bounds) in &cases {
         e.gbuffer = scene::raycast(prims, camera, w, h, 1.0);
         e.upload().unwrap();
@@ -490,9 +494,15 @@ fn each_estimators_bias_at_a_corner_and_a_step_has_its_measured_sign_and_size() 
             let (err, bias) = (err / total, bias / total);
             eprintln!("{name}, {estimator:?}: {count} floor texels, relative bias {bias:+.4}, mean |error| {err:.4}");
             assert!(count > 300, "{name}, {estimator:?}: only {count} floor texels");
-            assert!((low..high).contains(&bias), "{name}, {estimator:?}: relative bias {bias} outside {low}..{high}");
-            assert!(err < error_bound, "{name}, {estimator:?}: relative mean |error| {err} above {error_bound}");
+            if !(low..high).contains(&bias) {
+                failures.push(format!("{name}, {estimator:?}: relative bias {bias} outside {low}..{high}"));
+            }
+            if err.is_nan() || err >= error_bound {
+                failures.push(format!("{name}, {estimator:?}: relative mean |error| {err} above {error_bound}"));
+            }
         }
     }
+    // Every case is measured before any fails, so that a failure reports them all.
+    assert!(failures.is_empty(), "{}", failures.join("; "));
     common::assert_no_messages(e.finish());
 }
