@@ -1,9 +1,11 @@
 //! Oracles that share no code with the module or its CPU reference: the reprojection, the
 //! history's depth test, the projected radius and the bilateral normal weight checked end to end
 //! on the GPU (under the validation gate) against what the cameras and the written formulas say,
-//! each with its expected values computed here from glam's matrices and first principles. Most
+//! each with its expected values computed here from glam's matrices and first principles, and
+//! each estimator's bias at a corner and a step against the definition, in tight windows. Most
 //! of the suite holds the GPU to its twin, which cannot see a formula both write wrong the same
-//! way; these can.
+//! way; these can. The primitives themselves are pinned by the unit tests in src/frame.rs and
+//! src/reference/.
 
 mod common;
 
@@ -51,8 +53,9 @@ fn eye_depths(g: &GBuffer, camera: &Camera, sky: f32) -> Vec<f32> {
     g.depth.iter().map(|&z| if z == sky { 0.0 } else { c[3][2] / (z + c[2][2]) }).collect()
 }
 
-/// A different value per texel (neighbours differ by 37/1023 across, 101/1023 down), in the
-/// history's 10-bit steps.
+/// A value per texel, in the history's 10-bit steps, that differs from its neighbours' (by
+/// 37/1023 per texel across and 101/1023 down, modulo 1024/1023): a texel that reads the wrong
+/// texel's history reads another value.
 fn pattern(x: u32, y: u32) -> f32 {
     ((x * 37 + y * 101) % 1024) as f32 / 1023.0
 }
