@@ -31,9 +31,9 @@ layout(set = 0, binding = 0, std140) uniform Frame {
     uint apron;                    // texels a coarse-level tile loads beyond its edges
     vec2 sample_rotation;          // cos, sin of this frame's rotation of the finest disk
     uint grid_phase;               // this frame's flip of the interleaved parities (x bit 0, y bit 1)
+    uint history_taps;             // history texels read: 0 nearest, 1 depth-aware bilinear
     uint padding0;                 // pads the last row to 16 bytes
     uint padding1;
-    uint padding2;
 } frame;
 
 // Specialisation constants, fixed when the module builds its pipelines from the settings:

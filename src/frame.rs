@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::gpu::ImageAccess;
-use crate::settings::{DepthConvention, NormalSpace, OutputValue, Settings};
+use crate::settings::{DepthConvention, HistoryTaps, NormalSpace, OutputValue, Settings};
 use ash::vk;
 use glam::{DMat4, Mat4};
 
@@ -144,8 +144,11 @@ pub struct FrameConstants {
     /// This frame's flip of the interleaved parities, x in bit 0, y in bit 1
     /// ([`Settings::rotate_samples`]; 0 otherwise).
     pub grid_phase: u32,
+    /// Which history texels the temporal filter reads: 0 the nearest, 1 the depth-aware
+    /// bilinear footprint ([`Settings::history_taps`]).
+    pub history_taps: u32,
     /// Pads the last row to 16 bytes.
-    pub padding: [u32; 3],
+    pub padding: [u32; 2],
 }
 
 /// Where a frame stands in the module's sequence of frames.
@@ -232,7 +235,11 @@ impl FrameConstants {
             apron: settings.apron(),
             sample_rotation,
             grid_phase,
-            padding: [0; 3],
+            history_taps: match settings.history_taps {
+                HistoryTaps::Nearest => 0,
+                HistoryTaps::DepthBilinear => 1,
+            },
+            padding: [0; 2],
         })
     }
 

@@ -117,7 +117,9 @@ pub use gpu::ImageAccess;
 #[cfg(feature = "harness")]
 pub use mssao::DebugImages;
 pub use mssao::{Config, DeviceContext, Mssao, Output, PassTiming, DEPTH_FORMATS, NORMAL_FORMATS, OUTPUT_FORMAT};
-pub use settings::{DepthConvention, Estimator, LevelChoice, Levels, NormalSpace, OutputValue, Preset, Settings};
+pub use settings::{
+    DepthConvention, Estimator, HistoryTaps, LevelChoice, Levels, NormalSpace, OutputValue, Preset, Settings,
+};
 
 /// SPIR-V of every shader under `glsl/`, compiled by `build.rs`.
 #[cfg(feature = "harness")]

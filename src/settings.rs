@@ -69,6 +69,23 @@ impl std::str::FromStr for Estimator {
     }
 }
 
+/// Which texels of last frame's history the temporal filter reads at a reprojected point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum HistoryTaps {
+    /// The prototype's: the texel the point falls in, accepted when its depth agrees. On
+    /// geometry one to three texels wide that texel is often the background beside it (the
+    /// point lies within half a texel of the edge on the wrong side of the texel's centre), so
+    /// thin texels lose their history in most frames of a moving camera and flicker.
+    Nearest,
+    /// The four texels around the point, bilinearly weighted, those whose depth disagrees left
+    /// out and the rest renormalised. A point on geometry at least a texel wide always has a
+    /// texel of that geometry among its four (in each axis its footprint holds the texel
+    /// centres on both sides of the point, one of which a span of a texel or more covers), so
+    /// thin geometry keeps its history; the background beside it keeps its own likewise.
+    DepthBilinear,
+}
+
 /// What the output image holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -129,6 +146,8 @@ pub struct Settings {
     pub rotate_samples: bool,
     /// Reprojected depths must agree within this relative difference (prototype: 0.01).
     pub temporal_depth_tolerance: f32,
+    /// Which history texels the temporal filter reads (prototype: [`HistoryTaps::Nearest`]).
+    pub history_taps: HistoryTaps,
     /// Depth buffer convention.
     pub depth: DepthConvention,
     /// Space of the normal image.
@@ -157,6 +176,7 @@ impl Default for Settings {
             temporal_weight: Some(0.6),
             rotate_samples: false,
             temporal_depth_tolerance: 0.01,
+            history_taps: HistoryTaps::DepthBilinear,
             depth: DepthConvention::Standard,
             normals: NormalSpace::View,
             output: OutputValue::Accessibility,

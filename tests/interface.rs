@@ -50,7 +50,7 @@ fn glsl_layout() -> (Layout, u32) {
 }
 
 /// `FrameConstants` as `#[repr(C)]` lays it out, arrays of scalars expanded to the GLSL
-/// members they stand for (`padding: [u32; 3]` is `padding0` to `padding2`).
+/// members they stand for (`padding: [u32; 2]` is `padding0` and `padding1`).
 fn rust_layout() -> (Layout, u32) {
     let source = read("src/frame.rs");
     let mut offset = 0u32;
@@ -67,8 +67,8 @@ fn rust_layout() -> (Layout, u32) {
             "[f32; 2]" => layout.push((name.into(), "vec2", offset)),
             "[f32; 4]" => layout.push((name.into(), "vec4", offset)),
             "[[f32; 4]; 4]" => layout.push((name.into(), "mat4", offset)),
-            "[u32; 3]" => {
-                for i in 0..3 {
+            "[u32; 2]" | "[u32; 3]" => {
+                for i in 0..u32::from(ty.as_bytes()[6] - b'0') {
                     layout.push((format!("{name}{i}"), "uint", offset + 4 * i));
                 }
             }
@@ -79,6 +79,7 @@ fn rust_layout() -> (Layout, u32) {
             "[f32; 2]" => 8,
             "[f32; 4]" => 16,
             "[[f32; 4]; 4]" => 64,
+            "[u32; 2]" => 8,
             _ => 12,
         };
     }

@@ -8,7 +8,7 @@ use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::harness::TestEngine;
 use mssao::reference::{self, history_ao, CpuFrame};
-use mssao::{Camera, Error, Levels, Mssao, OutputValue, Settings};
+use mssao::{Camera, Error, HistoryTaps, Levels, Mssao, OutputValue, Settings};
 
 fn occlusion_settings() -> Settings {
     let mut s = Settings::default();
@@ -185,6 +185,125 @@ fn temporal_filter_converges_reprojects_without_drift_and_drops_history_on_a_cut
     let written = engine.read_history(&module).unwrap();
     assert!(written.iter().zip(&single).all(|(&h, &s)| (history_ao(h) - s).abs() <= 1.0 / 1023.0 + 1e-3));
     common::finish(engine, module);
+}
+
+/// The thin-railings scene at 256x256 (its poles, railings and wires 1 to 3 texels wide) and
+/// frame `t` of a sub-texel path: 0.35 of a texel sideways and 0.15 up per frame at the poles.
+fn thin_camera(t: usize) -> Camera {
+    let (_, _, eye, target) = scene::thin_railings();
+    let step = Vec3::new(0.35, 0.15, 0.0) * scene::THIN_TEXEL * t as f32;
+    scene::camera(eye + step, target + step, 1.0, 0.1, 100.0)
+}
+
+/// Whether world point `p` of the thin-railings scene lies on its thin geometry (off the floor
+/// y = 0 and the wall z = 0).
+fn on_thin_geometry(p: Vec3) -> bool {
+    p.y > 0.01 && p.z > 0.01
+}
+
+/// Along the thin scene's sub-texel path, the GPU's temporal filter follows its CPU twin frame
+/// by frame (each frame fed the GPU's own history) with both history footprints.
+#[test]
+fn temporal_filter_follows_the_reference_on_thin_geometry_under_a_sub_texel_strafe() {
+    let prims = scene::thin_railings().1;
+    let size = 256;
+    for taps in [HistoryTaps::DepthBilinear, HistoryTaps::Nearest] {
+        let settings = {
+            let mut s = Settings::default();
+            s.output = OutputValue::Occlusion;
+            s.history_taps = taps;
+            s
+        };
+        let mut engine = common::engine(scene::raycast(&prims, &thin_camera(0), size, size, 1.0));
+        let mut module = engine.module(settings).unwrap();
+        let levels = module.levels().count;
+        let extent = module.extent();
+        let mut history = vec![0u32; (size * size) as usize];
+        for t in 0..4 {
+            let camera = thin_camera(t);
+            let previous = (t > 0).then(|| thin_camera(t - 1));
+            if t > 0 {
+                engine.gbuffer = scene::raycast(&prims, &camera, size, size, 1.0);
+                engine.upload().unwrap();
+            }
+            engine.frame(&mut module, t % 2, camera, previous).unwrap();
+            let inputs = engine.inputs(t % 2, camera, previous);
+            let sequence = FrameSequence { history_valid: t > 0, number: t as u32 };
+            let fc = CpuFrame::new(module.settings(), extent, &inputs, sequence).unwrap();
+            let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &history);
+            let gpu = engine.read_output(&module).unwrap();
+            let diff = gpu.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+            assert!(diff <= 2e-3, "{taps:?}, frame {t}: GPU and CPU temporal outputs differ by {diff}");
+            history = engine.read_history(&module).unwrap();
+        }
+        common::finish(engine, module);
+    }
+}
+
+/// Under a sub-texel strafe, texels on geometry one to three texels wide keep their history:
+/// with a history of occlusion 1 at last frame's depths and current occlusion 0, the blend is
+/// above 0 exactly where the history was accepted. The depth-aware bilinear footprint accepts
+/// it on at least 99% of the thin texels over eight frames; the nearest texel, the prototype's,
+/// loses it on a large share of them (the failure the footprint fixes, shown to be present).
+#[test]
+fn thin_geometry_keeps_its_history_under_a_sub_texel_strafe() {
+    let prims = scene::thin_railings().1;
+    let size = 256i32;
+    let accepted_share = |taps: HistoryTaps| {
+        let settings = {
+            let mut s = Settings::default();
+            s.history_taps = taps;
+            s
+        };
+        let (mut thin, mut accepted) = (0usize, 0usize);
+        for t in 1..9 {
+            let (previous, camera) = (thin_camera(t - 1), thin_camera(t));
+            let g_prev = scene::raycast(&prims, &previous, size as u32, size as u32, 1.0);
+            let fc_prev = scene::cpu_frame(&settings, previous, size as u32, size as u32, true).unwrap();
+            let history: Vec<u32> = (0..size * size)
+                .map(|i| reference::pack_history(1.0, g_prev.eye_depth(&fc_prev, [i % size, i / size])))
+                .collect();
+            let g = scene::raycast(&prims, &camera, size as u32, size as u32, 1.0);
+            let fc = cpu_frame_after(&settings, camera, previous, size as u32, t as u32);
+            let to_world = camera.view.inverse();
+            for (p, _, d, _) in g.surface_texels(&fc) {
+                let pos = fc.constants.eye_position(p, 1, d);
+                if !on_thin_geometry(to_world.transform_point3(pos)) {
+                    continue;
+                }
+                thin += 1;
+                let blended = reference::temporal_blend(&fc, pos, 0.0, size, size, &history);
+                accepted += usize::from(blended > 0.0);
+            }
+        }
+        (accepted as f64 / thin as f64, thin)
+    };
+    let (bilinear, thin) = accepted_share(HistoryTaps::DepthBilinear);
+    let (nearest, _) = accepted_share(HistoryTaps::Nearest);
+    eprintln!("history kept on {thin} thin texels: depth-aware bilinear {bilinear:.4}, nearest {nearest:.4}");
+    assert!(bilinear >= 0.99, "the depth-aware footprint kept the history of only {bilinear:.4} of the thin texels");
+    assert!(nearest < 0.9, "the nearest texel kept {nearest:.4} of the thin texels: the scene does not test thinness");
+}
+
+/// The CPU frame of a synthetic `size` x `size` G-buffer (D32 depth, RGBA16F normals) seen by
+/// `camera`, frame `number` after `previous`, its history valid.
+fn cpu_frame_after(settings: &Settings, camera: Camera, previous: Camera, size: u32, number: u32) -> CpuFrame {
+    let extent = vk::Extent2D { width: size, height: size };
+    let image = |format| mssao::InputImage {
+        image: vk::Image::null(),
+        view: vk::ImageView::null(),
+        format,
+        extent,
+        last_access: mssao::ImageAccess::UNDEFINED,
+    };
+    let inputs = mssao::FrameInputs {
+        frame_index: 0,
+        depth: image(vk::Format::D32_SFLOAT),
+        normal: Some(image(vk::Format::R16G16B16A16_SFLOAT)),
+        camera,
+        previous_camera: Some(previous),
+    };
+    CpuFrame::new(settings, extent, &inputs, FrameSequence { history_valid: true, number }).unwrap()
 }
 
 #[test]

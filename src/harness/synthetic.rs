@@ -253,3 +253,56 @@ pub fn courtyard() -> NamedScene {
     }
     ("courtyard", prims, Vec3::new(-3.0, 3.0, 10.0), Vec3::new(2.0, 1.0, -6.0))
 }
+
+/// The eye and target of [`thin_railings`], and the distance at which its poles stand from the
+/// eye (about): 6 units, where a texel of a 256-texel-high image with the 60 degree field of
+/// view spans `THIN_TEXEL` units.
+pub const THIN_VIEW: (Vec3, Vec3) = (Vec3::new(0.2, 1.3, 6.5), Vec3::new(0.0, 1.1, 0.0));
+
+/// One texel at the poles' distance (6 units) in a 256x256 image: 2 * 6 * tan(30 deg) / 256.
+pub const THIN_TEXEL: f32 = 0.0271;
+
+/// Very thin geometry before a wall and a floor, all axis-aligned boxes (so that both the
+/// ray-cast G-buffer and, through [`cuboid_mesh`], the raster G-buffer and the ray-traced ground
+/// truth see it): a floor slab, a back wall, eight vertical poles 1 to 3 texels wide (at
+/// 256x256 from [`THIN_VIEW`]) standing 0.5 in front of the wall, two railings across them
+/// (1.5 and 2 texels high) and two wires further out (1 texel), the radius of influence 1
+/// spanning poles, wall and floor alike.
+pub fn thin_railings() -> NamedScene {
+    let cuboid = |min: Vec3, max: Vec3| Prim::Cuboid { min, max };
+    let t = THIN_TEXEL;
+    let mut prims = vec![
+        cuboid(Vec3::new(-8.0, -0.3, -0.3), Vec3::new(8.0, 0.0, 9.0)),
+        cuboid(Vec3::new(-8.0, 0.0, -0.6), Vec3::new(8.0, 6.0, 0.0)),
+    ];
+    let widths = [1.0, 1.5, 2.0, 3.0, 1.0, 1.5, 2.0, 3.0];
+    for (i, width) in widths.iter().enumerate() {
+        let x = -2.1 + 0.6 * i as f32;
+        let half = 0.5 * width * t;
+        prims.push(cuboid(Vec3::new(x - half, 0.0, 0.5 - half), Vec3::new(x + half, 2.6, 0.5 + half)));
+    }
+    for (y, height) in [(0.9, 1.5), (1.6, 2.0)] {
+        let half = 0.5 * height * t;
+        prims.push(cuboid(Vec3::new(-2.3, y - half, 0.5 - half), Vec3::new(2.3, y + half, 0.5 + half)));
+    }
+    // Wires 0.8 and 1.2 in front of the wall, nearer the eye: a texel there is a little smaller.
+    for (y, z) in [(2.2, 0.8), (0.5, 1.2)] {
+        let half = 0.5 * t * (6.5 - z) / 6.0;
+        prims.push(cuboid(Vec3::new(-3.0, y - half, z - half), Vec3::new(3.0, y + half, z + half)));
+    }
+    ("thin railings", prims, THIN_VIEW.0, THIN_VIEW.1)
+}
+
+/// The triangles of `prims`, which must all be [`Prim::Cuboid`]s (planes are infinite and
+/// spheres curved: the ray-cast G-buffer and a mesh would not agree on them).
+pub fn cuboid_mesh(prims: &[Prim]) -> crate::harness::raster::Mesh {
+    let cube = crate::harness::atrium::unit_cube();
+    let mut mesh = crate::harness::raster::Mesh::default();
+    for prim in prims {
+        let Prim::Cuboid { min, max } = *prim else {
+            panic!("cuboid_mesh takes cuboids only, got {prim:?}");
+        };
+        mesh.append(&cube, Mat4::from_scale_rotation_translation(max - min, glam::Quat::IDENTITY, 0.5 * (min + max)));
+    }
+    mesh
+}
