@@ -439,3 +439,41 @@ fn the_evaluation_quick_mode_writes_a_complete_report_of_finite_figures() {
         finite(&report["precision"][precision]["rmse"], "precision rmse");
     }
 }
+
+#[test]
+fn the_thin_geometry_study_reports_the_module_and_the_peers_near_thin_geometry() {
+    let exe = std::env::current_exe().unwrap();
+    let example = exe.parent().unwrap().parent().unwrap().join("examples").join("evaluate");
+    assert!(example.exists(), "{} not built", example.display());
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("evaluate-thin");
+    let _ = std::fs::remove_dir_all(&dir);
+    let report_path = dir.join("thin.json");
+    std::fs::create_dir_all(&dir).unwrap();
+    let status = std::process::Command::new(&example)
+        .args(["--thin", "--quick", "--json"])
+        .arg(&report_path)
+        .arg("--cache")
+        .arg(dir.join("cache"))
+        .status()
+        .unwrap();
+    assert!(status.success(), "evaluate --thin --quick failed: {status}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
+    let temporal = &report["temporal"];
+    let sets = temporal["thin"].as_array().expect("the thin sets");
+    assert_eq!(sets.len(), 2, "the mask and the thin geometry alone");
+    for set in sets {
+        let reprojected = set["reprojected"].as_u64().expect("reprojected");
+        assert!(reprojected > 0 && reprojected <= set["texels"].as_u64().unwrap(), "{set}");
+    }
+    let rows = temporal["rows"].as_array().expect("rows");
+    // The module with its filter on (three ways) and off, and the five peers.
+    assert_eq!(rows.len(), 9, "{rows:?}");
+    for row in rows {
+        for m in row["thin"].as_array().expect("thin measures") {
+            for field in ["flicker", "rmse"] {
+                let x = m[field].as_f64().unwrap_or_else(|| panic!("{field} missing: {row}"));
+                assert!(x.is_finite() && x >= 0.0, "{field} = {x} in {row}");
+            }
+        }
+    }
+}

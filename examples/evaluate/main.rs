@@ -83,6 +83,12 @@ struct Args {
     /// Ground-truth rays per texel on the path (at least 1; traced for every frame, at half the size).
     #[arg(long, default_value_t = 128)]
     path_rays: u32,
+    /// The thin-geometry study alone: the thin-railings scene (poles, railings and wires 1 to 3
+    /// texels wide before a wall and a floor) at 256x256 over a sub-texel camera path of
+    /// --path-frames frames, ground truth with --path-rays rays, the module with and without its
+    /// temporal filter against the peers.
+    #[arg(long)]
+    thin: bool,
     /// Small size, few rays, few configurations: for the test suite.
     #[arg(long)]
     quick: bool,
@@ -442,6 +448,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     };
     let harness = Harness::new(HarnessOptions { validation: false })?;
     println!("device: {}", harness.device_and_cpu());
+    if args.thin {
+        return thin_study(harness, &args);
+    }
     let mut studies = Vec::new();
     for (tag, scene) in &scenes {
         let view = scene.resolve()?;
@@ -626,19 +635,7 @@ fn report_json(harness: &Harness, studies: &[SceneStudy], dominance: &[serde_jso
             "precision".into(),
             json!(s.precision.iter().map(|(n, e)| (n.to_string(), metrics_json(e))).collect::<serde_json::Map<_, _>>()),
         );
-        o.insert(
-            "temporal".into(),
-            json!(s.temporal.as_ref().map(|t| json!({
-                "width": t.width, "height": t.height, "frames": t.frames, "rays": t.rays,
-                "ground_truth_flicker": t.ground_truth_flicker, "ground_truth_raw_flicker": t.ground_truth_raw_flicker,
-                "ground_truth_std_error": t.ground_truth_std_error,
-                "static_texels": t.static_texels, "disoccluded_texels": t.disoccluded_texels,
-                "rows": t.rows.iter().map(|r| json!({
-                    "config": r.config, "flicker": r.flicker, "flicker_ratio": r.flicker_ratio,
-                    "static_error": r.static_error, "static_rmse": r.static_rmse, "disocclusion_error": r.disocclusion_error,
-                })).collect::<Vec<_>>(),
-            }))),
-        );
+        o.insert("temporal".into(), json!(s.temporal.as_ref().map(temporal_json)));
         v
     };
     let mut report = scene_json(&studies[0]);
@@ -724,14 +721,105 @@ fn study_scene(
         let path_extent = vk::Extent2D { width: (w / 2).max(1), height: (h / 2).max(1) };
         let frames = if args.quick { args.path_frames.min(3) } else { args.path_frames };
         let rays = if args.quick { args.path_rays.min(16) } else { args.path_rays };
-        let report =
-            temporal::temporal_study(harness, view, radius, path_extent, frames, rays, &args.cache.join("path"))?;
+        let report = temporal::temporal_study(
+            harness,
+            view,
+            radius,
+            path_extent,
+            frames,
+            rays,
+            &args.cache.join("path"),
+            temporal::Study::Strafe,
+        )?;
         print_temporal(&report);
         Some(report)
     } else {
         None
     };
     Ok(SceneStudy { tag: tag.into(), name: view.name.clone(), width: w, height: h, runs, precision, temporal })
+}
+
+/// `--thin`: the thin-geometry study, its table and (with `--json`) its report.
+fn thin_study(harness: Harness, args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    use mssao::harness::synthetic;
+    let (name, prims, eye, target) = synthetic::thin_railings();
+    let view = View {
+        name: name.into(),
+        mesh: synthetic::cuboid_mesh(&prims),
+        eye,
+        target,
+        radius: args.radius.unwrap_or(1.0),
+        load_ms: 0.0,
+    };
+    let extent = vk::Extent2D { width: 256, height: 256 };
+    let frames = if args.quick { args.path_frames.min(3) } else { args.path_frames };
+    let rays = if args.quick { args.path_rays.min(16) } else { args.path_rays };
+    // Floor and wall are the planes y = 0 and z = 0; everything else is thin.
+    let is_thin = |p: Vec3| p.y > 0.01 && p.z > 0.01;
+    // Each peer at its default budget (the radius plots').
+    let peers: Vec<Peer> = peer_sweep(false)
+        .into_iter()
+        .filter(|p| {
+            matches!(
+                p,
+                Peer::Blizzard { samples: 16 }
+                    | Peer::Hbao { directions: 8, steps: 6 }
+                    | Peer::Gtao { slices: 3, steps: 3 }
+                    | Peer::Vao { pairs: 8 }
+                    | Peer::Sao { taps: 17 }
+            )
+        })
+        .collect();
+    println!(
+        "\nthin-geometry study: {name} ({} triangles), 256x256, radius {}",
+        view.mesh.triangle_count(),
+        view.radius
+    );
+    let report = temporal::temporal_study(
+        &harness,
+        &view,
+        view.radius,
+        extent,
+        frames,
+        rays,
+        &args.cache.join("thin"),
+        temporal::Study::Thin { is_thin: &is_thin, peers: &peers },
+    )?;
+    print_temporal(&report);
+    if let Some(path) = &args.json {
+        let o = json!({
+            "device": harness.device_name(),
+            "cpu": mssao::harness::cpu_model(),
+            "scene": name,
+            "temporal": temporal_json(&report),
+        });
+        std::fs::write(path, serde_json::to_string_pretty(&o)?)?;
+        println!("wrote {}", path.display());
+    }
+    drop(harness.finish());
+    Ok(())
+}
+
+/// The temporal study's report as JSON.
+fn temporal_json(t: &temporal::TemporalReport) -> serde_json::Value {
+    json!({
+        "width": t.width, "height": t.height, "frames": t.frames, "rays": t.rays,
+        "ground_truth_flicker": t.ground_truth_flicker, "ground_truth_raw_flicker": t.ground_truth_raw_flicker,
+        "ground_truth_std_error": t.ground_truth_std_error,
+        "static_texels": t.static_texels, "disoccluded_texels": t.disoccluded_texels,
+        "thin": t.thin.as_ref().map(|sets| sets.iter().zip(["mask", "thin geometry"]).map(|(n, set)| json!({
+            "set": set, "texels": n.texels, "reprojected": n.reprojected,
+            "ground_truth_flicker": n.flicker, "ground_truth_raw_flicker": n.raw_flicker,
+            "ground_truth_std_error": n.std_error,
+        })).collect::<Vec<_>>()),
+        "rows": t.rows.iter().map(|r| json!({
+            "config": r.config, "flicker": r.flicker, "flicker_ratio": r.flicker_ratio,
+            "static_error": r.static_error, "static_rmse": r.static_rmse, "disocclusion_error": r.disocclusion_error,
+            "thin": r.thin.as_ref().map(|sets| sets.iter().map(|m| json!({
+                "flicker": m.flicker, "flicker_ratio": m.flicker_ratio, "rmse": m.rmse,
+            })).collect::<Vec<_>>()),
+        })).collect::<Vec<_>>(),
+    })
 }
 
 fn print_temporal(report: &temporal::TemporalReport) {
@@ -759,6 +847,29 @@ fn print_temporal(report: &temporal::TemporalReport) {
             r.static_rmse,
             r.disocclusion_error
         );
+    }
+    if let Some(sets) = &report.thin {
+        for (k, (what, truth)) in ["near thin geometry (the mask)", "on thin geometry"].iter().zip(sets).enumerate() {
+            println!(
+                "\n{what}: {} texels over the path, {} with a same-surface history tap; ground truth's own RMS change {} (before removing its noise: {:.5}), its mean standard error {:.4}",
+                truth.texels,
+                truth.reprojected,
+                or_dash(truth.flicker, 5),
+                truth.raw_flicker,
+                truth.std_error
+            );
+            println!("{:<42} {:>12} {:>12} {:>12}", what, "RMS change", "vs truth's", "RMSE");
+            for r in &report.rows {
+                let m = r.thin.as_ref().map(|m| m[k]);
+                println!(
+                    "{:<42} {:>12} {:>12} {:>12}",
+                    r.config,
+                    or_dash(m.map(|m| m.flicker), 5),
+                    or_dash(m.and_then(|m| m.flicker_ratio), 3),
+                    or_dash(m.map(|m| m.rmse), 4)
+                );
+            }
+        }
     }
 }
 
