@@ -14,7 +14,7 @@ use glam::Vec3;
 use mssao::harness::floor::FloorPass;
 use mssao::harness::{synthetic, Harness, HarnessOptions, TestEngine};
 use mssao::reference::{self, ChainLevel, CpuFrame, GBuffer};
-use mssao::{Estimator, Preset, Settings};
+use mssao::{Estimator, HistoryTaps, Preset, Settings};
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::process::ExitCode;
@@ -42,6 +42,10 @@ struct Args {
     /// Turn the temporal filter off.
     #[arg(long)]
     no_temporal: bool,
+    /// The temporal filter's history taps: bilinear (depth-aware, the default) or nearest
+    /// (`Settings::history_taps`).
+    #[arg(long, default_value = "bilinear")]
+    history_taps: String,
     /// Interleaved sampling at the coarse levels (`Settings::interleave`).
     #[arg(long)]
     interleave: bool,
@@ -168,6 +172,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         Some(args.preset.parse().map_err(|_| format!("--preset {}: low, medium, high or published", args.preset))?)
     };
     let estimator: Estimator = args.estimator.parse()?;
+    let history_taps: HistoryTaps = args.history_taps.parse()?;
     let cases = args.cases.iter().map(|c| case(c)).collect::<Result<Vec<_>, _>>()?;
     let mut device_name = String::new();
     let mut device = String::new();
@@ -191,6 +196,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         }
         settings.interleave |= args.interleave;
         settings.estimator = estimator;
+        settings.history_taps = history_taps;
         settings.finest_samples = args.finest_samples.unwrap_or(settings.finest_samples);
         let (w, h) = (size.width, size.height);
         let camera = synthetic::camera(case.eye, case.target, w as f32 / h as f32, 0.1, 200.0);
@@ -254,7 +260,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("device: {device}");
     if let Some(path) = args.json {
-        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": args.estimator, "temporal": !args.no_temporal, "interleave": args.interleave, "cases": results });
+        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": args.estimator, "temporal": !args.no_temporal, "history_taps": args.history_taps, "interleave": args.interleave, "cases": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }

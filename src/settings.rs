@@ -86,6 +86,16 @@ pub enum HistoryTaps {
     DepthBilinear,
 }
 
+impl std::str::FromStr for HistoryTaps {
+    type Err = crate::Error;
+
+    /// `nearest` or `bilinear` (depth-aware), in any case.
+    fn from_str(name: &str) -> crate::Result<Self> {
+        let table = [("nearest", HistoryTaps::Nearest), ("bilinear", HistoryTaps::DepthBilinear)];
+        parse_named("history_taps", name, &table, "nearest or bilinear")
+    }
+}
+
 /// What the output image holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]

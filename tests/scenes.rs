@@ -363,13 +363,14 @@ fn the_example_runs_end_to_end_under_the_validation_gate() {
 #[test]
 fn the_examples_refuse_bad_options_with_an_error_line_and_status_1() {
     let examples = std::env::current_exe().unwrap().parent().unwrap().parent().unwrap().join("examples");
-    let cases: [(&str, &[&str], &str); 7] = [
+    let cases: [(&str, &[&str], &str); 8] = [
         ("sponza", &["--size", "0x0"], "--size 0x0"),
         ("sponza", &["--size", "100000x100000"], "--size 100000x100000"),
         ("sponza", &["--frames", "0"], "--frames must be at least 1"),
         ("sponza", &["--scene", "/nonexistent/scene.glb"], "error: /nonexistent/scene.glb: cannot read"),
         ("bench", &["--frames", "0"], "--frames must be at least 1"),
         ("bench", &["--sizes", "64x64,0x8"], "--sizes 0x8"),
+        ("bench", &["--history-taps", "sideways"], "nearest or bilinear"),
         ("evaluate", &["--rays", "0"], "--rays must be at least 1"),
     ];
     for (example, args, expected) in cases {

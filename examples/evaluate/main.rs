@@ -816,7 +816,7 @@ fn temporal_json(t: &temporal::TemporalReport) -> serde_json::Value {
             "config": r.config, "flicker": r.flicker, "flicker_ratio": r.flicker_ratio,
             "static_error": r.static_error, "static_rmse": r.static_rmse, "disocclusion_error": r.disocclusion_error,
             "thin": r.thin.as_ref().map(|sets| sets.iter().map(|m| json!({
-                "flicker": m.flicker, "flicker_ratio": m.flicker_ratio, "rmse": m.rmse,
+                "flicker": m.flicker, "flicker_ratio": m.flicker_ratio, "rmse": m.rmse, "bias": m.bias,
             })).collect::<Vec<_>>()),
         })).collect::<Vec<_>>(),
     })
@@ -858,15 +858,16 @@ fn print_temporal(report: &temporal::TemporalReport) {
                 truth.raw_flicker,
                 truth.std_error
             );
-            println!("{:<42} {:>12} {:>12} {:>12}", what, "RMS change", "vs truth's", "RMSE");
+            println!("{:<42} {:>12} {:>12} {:>12} {:>12}", what, "RMS change", "vs truth's", "RMSE", "bias");
             for r in &report.rows {
                 let m = r.thin.as_ref().map(|m| m[k]);
                 println!(
-                    "{:<42} {:>12} {:>12} {:>12}",
+                    "{:<42} {:>12} {:>12} {:>12} {:>12}",
                     r.config,
                     or_dash(m.map(|m| m.flicker), 5),
                     or_dash(m.and_then(|m| m.flicker_ratio), 3),
-                    or_dash(m.map(|m| m.rmse), 4)
+                    or_dash(m.map(|m| m.rmse), 4),
+                    m.map_or("-".to_string(), |m| format!("{:+.4}", m.bias))
                 );
             }
         }

@@ -41,6 +41,8 @@ pub struct ThinMeasure {
     pub flicker_ratio: Option<f64>,
     /// RMS of AO - ground truth, every frame.
     pub rmse: f64,
+    /// Mean of AO - ground truth, every frame: above 0 over-occludes.
+    pub bias: f64,
 }
 
 /// The ground truth on a set of texels of the thin study.
@@ -391,10 +393,10 @@ pub fn temporal_study(
     // reprojected point as the module's history is (so that a texel on a pole one texel wide
     // is compared with the pole, not with the wall beside it where its nearest texel fell);
     // RMSE on every texel of the mask, every frame.
-    // Sets: 0 the mask, 1 the thin geometry alone. Per series and set: squared change and
-    // squared error summed; for the truth per set: squared change, its noise, standard error,
+    // Sets: 0 the mask, 1 the thin geometry alone. Per series and set: squared change, squared
+    // error and error summed; for the truth per set: squared change, its noise, standard error,
     // texels, reprojected texels.
-    let mut thin_sums = vec![[[0.0f64; 2]; 2]; names.len()];
+    let mut thin_sums = vec![[[0.0f64; 3]; 2]; names.len()];
     let mut truth_sums = [[0.0f64; 3]; 2];
     let mut counts = [[0usize; 2]; 2];
     for (t, frame) in path.iter().enumerate() {
@@ -413,6 +415,7 @@ pub fn temporal_study(
                     truth_sums[k][2] += f64::from(frame.truth_std_error[i]);
                     for (s, out) in thin_sums.iter_mut().zip(&frame.outputs) {
                         s[k][1] += f64::from(out[i] - frame.truth[i]).powi(2);
+                        s[k][2] += f64::from(out[i] - frame.truth[i]);
                     }
                 }
                 let Some(previous) = previous else { continue };
@@ -469,6 +472,7 @@ pub fn temporal_study(
                         flicker,
                         flicker_ratio: thin_truth[k].flicker.map(|t| flicker / t),
                         rmse: per(thin[k][1], counts[k][0]).sqrt(),
+                        bias: per(thin[k][2], counts[k][0]),
                     }
                 })
             }),
