@@ -6,7 +6,8 @@
 //! Sponzas; `--radius-scales 0.25,1,4` to rerun everything at scaled radii; `--quick` for a
 //! small, fast run). Writes the tables, the JSON report, the Pareto plots (`--plot`, default
 //! beside the report), the radius plots, the dominance summary, the error split against the
-//! height-field reference and the temporal study over a camera path (`temporal.rs`).
+//! height-field reference and the temporal study over a camera path (`temporal.rs`); `--thin`
+//! runs that study alone on the thin-railings scene, peers included.
 //! `docs/evaluation.md` is the write-up of its results.
 
 #[path = "../common/cli.rs"]
