@@ -13,7 +13,7 @@ use glam::{Mat4, Vec3};
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::harness::TestEngine;
 use mssao::reference::{history_ao, history_depth, pack_history, GBuffer};
-use mssao::{Camera, DepthConvention, Estimator, ImageAccess, Levels, Mssao, OutputValue, Settings};
+use mssao::{Camera, DepthConvention, Estimator, HistoryTaps, ImageAccess, Levels, Mssao, OutputValue, Settings};
 
 /// The default settings with `edit` applied (fields set one by one, not by a struct literal).
 fn settings_with(edit: impl FnOnce(&mut Settings)) -> Settings {
@@ -125,10 +125,13 @@ fn the_temporal_filter_reads_history_where_each_surface_point_was() {
     let mut e = common::engine(scene::raycast(&wall(), &a, w, h, 1.0));
     let mut failures = Vec::new();
     for (name, convention, previous, current) in cases {
+        // The nearest texel's history: the read this oracle states (the depth-tested bilinear
+        // read is held to its twin in tests/module.rs).
         let settings = settings_with(|s| {
             s.output = OutputValue::Occlusion;
             s.temporal_weight = Some(weight);
             s.depth = convention;
+            s.history_taps = HistoryTaps::Nearest;
         });
         let mut module = e.module(settings).unwrap();
         let sky = if convention == DepthConvention::Standard { 1.0 } else { 0.0 };
@@ -202,10 +205,13 @@ fn history_from_another_surface_is_rejected_and_history_within_the_tolerance_ble
     // (tolerance, depth factors accepted, factors rejected)
     let cases = [(0.01, [0.992, 1.008], [0.988, 1.012, 0.5, 1.6]), (0.05, [0.96, 1.04], [0.94, 1.06, 0.5, 1.6])];
     for (tolerance, accepted, rejected) in cases {
+        // The nearest texel's history: with the bilinear read a planted neighbour whose factor
+        // happens to bring it within the tolerance would stand in for the rejected texel.
         let settings = settings_with(|s| {
             s.output = OutputValue::Occlusion;
             s.temporal_weight = Some(weight);
             s.temporal_depth_tolerance = tolerance;
+            s.history_taps = HistoryTaps::Nearest;
         });
         let mut module = e.module(settings).unwrap();
         e.frame(&mut module, 0, camera, None).unwrap();
