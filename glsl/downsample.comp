@@ -38,9 +38,26 @@ void downsample(ivec2 p) {
     ivec2 last = ivec2(pc.src_extent) - 1;
     float z[4];
     vec3 n[4];
+    // With a normal image, level 1 gathers its four children's depths and normal components
+    // (four fetches instead of eight): at the corner they share, the gather returns texels
+    // 2p and 2p + 1 on each axis, and the clamp-to-edge sampler repeats the last row and
+    // column as the min() below does. Its order is (0, 1), (1, 1), (1, 0), (0, 0).
+    const bool GATHER = FIRST_LEVEL && NORMAL_ENCODING != NORMAL_ENCODING_FROM_DEPTH;
+    vec4 gz, gx, gy, gn;
+    if (GATHER) {
+        vec2 corner = vec2(2 * p + 1) / vec2(pc.src_extent);
+        gz = textureGather(engine_depth, corner, 0);
+        gx = textureGather(engine_normal, corner, 0);
+        gy = textureGather(engine_normal, corner, 1);
+        gn = textureGather(engine_normal, corner, 2);
+    }
     [[unroll]] for (int k = 0; k < 4; ++k) {
         ivec2 c = min(2 * p + ivec2(k & 1, k >> 1), last);
-        if (FIRST_LEVEL) {
+        if (GATHER) {
+            int g = k == 0 ? 3 : (k == 1 ? 2 : (k == 2 ? 0 : 1));
+            z[k] = eye_depth(gz[g]);
+            n[k] = engine_normal_decoded(vec3(gx[g], gy[g], gn[g]), c, max(z[k], 1.0));
+        } else if (FIRST_LEVEL) {
             read_engine(c, z[k], n[k]);
         } else {
             uvec2 t = imageLoad(src_chain, c).xy;

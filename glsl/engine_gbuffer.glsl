@@ -8,6 +8,13 @@ float engine_depth_at(ivec2 q, ivec2 extent) {
     return eye_depth(texelFetch(engine_depth, clamp(q, ivec2(0), extent - 1), 0).r);
 }
 
+// The eye-space normal of texel q at eye depth d from the engine's stored value `raw` (a zero
+// one faces the camera from depth d).
+vec3 engine_normal_decoded(vec3 raw, ivec2 q, float d) {
+    if (NORMAL_ENCODING == NORMAL_ENCODING_UNORM) raw = raw * 2.0 - 1.0;
+    return safe_normal(mat3(frame.normal_to_view) * raw, eye_position(q, 1u, d));
+}
+
 // The eye-space normal at texel q of eye depth d: the engine's, decoded (a zero one faces the
 // camera from depth d), or, without a normal image, reconstructed from the depths of q's four
 // neighbours, those outside the image counting as sky.
@@ -19,7 +26,5 @@ vec3 engine_normal_at(ivec2 q, float d, ivec2 extent) {
         float dn = q.y + 1 < extent.y ? engine_depth_at(q + ivec2(0, 1), extent) : 0.0;
         return normal_from_depths(q, d, l, r, u, dn);
     }
-    vec3 raw = texelFetch(engine_normal, clamp(q, ivec2(0), extent - 1), 0).xyz;
-    if (NORMAL_ENCODING == NORMAL_ENCODING_UNORM) raw = raw * 2.0 - 1.0;
-    return safe_normal(mat3(frame.normal_to_view) * raw, eye_position(q, 1u, d));
+    return engine_normal_decoded(texelFetch(engine_normal, clamp(q, ivec2(0), extent - 1), 0).xyz, q, d);
 }

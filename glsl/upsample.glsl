@@ -11,7 +11,9 @@ vec3 upsample_coarser(ivec2 p, float d, vec3 n) {
     ivec2 last = ivec2(pc.src_extent) - 1;
     ivec2 c0 = ((p + 1) >> 1) - 1;
     vec2 f = vec2((p.x & 1) == 0 ? 0.75 : 0.25, (p.y & 1) == 0 ? 0.75 : 0.25);
-    vec3 acc = vec3(0.0);
+    // The tap of the texel containing p (p >> 1 = c0 + own): the fallback, already read.
+    int own = (1 - (p.x & 1)) + 2 * (1 - (p.y & 1));
+    vec3 acc = vec3(0.0), containing = vec3(0.0);
     float wsum = 0.0;
     [[unroll]] for (int k = 0; k < 4; ++k) {
         ivec2 o = ivec2(k & 1, k >> 1);
@@ -19,11 +21,12 @@ vec3 upsample_coarser(ivec2 p, float d, vec3 n) {
         float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
         vec4 g = coarse_geometry_at(c);
         float w = g.w == 0.0 ? 0.0 : wb * bilateral_weight(d, n, g.w, g.xyz);
-        acc += w * coarse_value_at(c);
+        vec3 v = coarse_value_at(c);
+        acc += w * v;
         wsum += w;
+        if (k == own) containing = v;
     }
-    if (wsum > 1e-30) return acc / wsum;
-    return coarse_value_at(clamp(p >> 1, ivec2(0), last));
+    return wsum > 1e-30 ? acc / wsum : containing;
 }
 
 // Carries the coarser levels' result one level up with this level's AO and sample count.
