@@ -308,14 +308,9 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     for estimator in [Estimator::Published, Estimator::Horizon] {
         for (r_max, finest_samples, interleave) in [
             (3.0, 0, true),
-            (3.0, 4, true),
-            (3.0, 8, true),
             (5.0, 0, true),
-            (5.0, 2, true),
             (5.0, 4, true),
             (8.0, 4, true),
-            (5.0, 8, true),
-            (3.0, 16, false),
             (5.0, 16, false),
             (8.0, 16, false),
         ] {
