@@ -96,7 +96,7 @@ fn case(name: &str) -> Result<Case, String> {
 
 /// AO samples per full-resolution pixel: (within each texel's radius, walked by the loops), summed
 /// over the levels, from the CPU reference's counts on `gbuffer`. They differ by the samples
-/// outside the image, the blur ring's texels and the finest disk's samples on the pixel itself.
+/// outside the image and the finest disk's samples on the pixel itself.
 /// Also the coarse levels at which some texel's radius reaches its nearest sample (a level
 /// where none does could go undispatched).
 fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &Settings) -> (f64, f64, u32) {
@@ -140,9 +140,7 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
                 }
             }
         }
-        // Each 16x16 tile also evaluates its one-texel blur ring: 18 x 18 texels per tile.
-        let tiles = f64::from(next.width.div_ceil(16) * next.height.div_ceil(16));
-        walked += level_walked * tiles * 18.0 * 18.0 / f64::from(next.width * next.height);
+        walked += level_walked;
         used_levels += u32::from(reaches);
         level = Some(next);
     }
