@@ -9,6 +9,7 @@
 //! height-field reference and the temporal study over a camera path (`temporal.rs`).
 //! `docs/evaluation.md` is the write-up of its results.
 
+mod breakdown;
 #[path = "../common/cli.rs"]
 mod cli;
 mod plot;
@@ -90,6 +91,12 @@ struct Args {
     /// peers all run).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
+    /// Instead of the evaluation: the error of the presets Low, Medium and High with both
+    /// estimators on the CPU reference, split by the occluders' distance band, by texel class and
+    /// by sign (`breakdown.rs`), against the ground truth (--rays) and its rays' hit distances
+    /// (traced once with the same seeds, cached under --cache).
+    #[arg(long)]
+    error_breakdown: bool,
 }
 
 /// The evaluation's camera: 60 degrees vertical, standard depth between `planes`.
@@ -443,6 +450,16 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let harness = Harness::new(HarnessOptions { validation: false })?;
     println!("device: {}", harness.device_and_cpu());
     let mut studies = Vec::new();
+    if args.error_breakdown {
+        println!("CPU: {}", mssao::harness::cpu_model());
+        for (tag, scene) in &scenes {
+            let view = scene.resolve()?;
+            let tag = if *tag == "scene" { scene_tag(&view.name) } else { tag.to_string() };
+            breakdown_scene(&harness, &args, extent, &tag, &view)?;
+        }
+        drop(harness.finish());
+        return Ok(());
+    }
     for (tag, scene) in &scenes {
         let view = scene.resolve()?;
         let tag = if *tag == "scene" { scene_tag(&view.name) } else { tag.to_string() };
@@ -497,6 +514,95 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     drop(harness.finish());
     Ok(())
+}
+
+/// `--error-breakdown` on one scene: its G-buffer, ground truth and rays' hit distances (both
+/// cached), then the breakdown on the CPU reference.
+fn breakdown_scene(
+    harness: &Harness,
+    args: &Args,
+    extent: vk::Extent2D,
+    tag: &str,
+    view: &View,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (w, h) = (extent.width, extent.height);
+    let radius = args.radius.unwrap_or(view.radius);
+    println!("\nscene: {} ({} triangles), {w}x{h}, radius {radius}", view.name, view.mesh.triangle_count());
+    let planes = views::clip_planes(view.mesh.bounds(), [view.eye], radius);
+    let camera = camera_for(view.eye, view.target, w as f32 / h as f32, planes);
+    let gpu_mesh = GpuMesh::new(harness, &view.mesh)?;
+    let mut gbuffer = GBufferPass::new(harness, extent, false)?;
+    harness.one_shot(|cmd| gbuffer.record(&harness.device, cmd, &gpu_mesh, &camera))?;
+    let g = gbuffer.read_back(harness)?;
+    let inputs = gbuffer.inputs(0, camera, None);
+    let fc = CpuFrame::new(
+        &{
+            let mut s = Settings::default();
+            s.radius = radius;
+            s
+        },
+        extent,
+        &inputs,
+        FrameSequence::FIRST,
+    )?;
+    let label = format!("radius {radius}");
+    let request = TraceRequest {
+        view,
+        eye: view.eye,
+        target: view.target,
+        label: &label,
+        g: &g,
+        fc: &fc,
+        camera: &camera,
+        radius,
+        rays: args.rays,
+        seed: 1,
+    };
+    let (truth, _) = ground_truth(&args.cache, &request)?;
+    let hits = hit_distances(&args.cache.join("hits"), &request)?;
+    breakdown::error_breakdown(
+        tag,
+        &breakdown::Inputs { g: &g, inputs: &inputs, extent, radius, truth: &truth, hits: &hits, rays: args.rays },
+    )?;
+    gbuffer.destroy(&harness.device);
+    gpu_mesh.destroy(&harness.device);
+    Ok(())
+}
+
+/// The hit distance of every ground-truth ray of a request (`Tracer::trace_hit_distances`),
+/// cached under `cache` as f16 (keyed as the ground truth).
+fn hit_distances(cache: &std::path::Path, r: &TraceRequest) -> Result<Vec<f32>, Box<dyn std::error::Error>> {
+    use std::hash::{Hash, Hasher};
+    let samples: f64 = r.g.depth.iter().step_by(97).map(|&z| f64::from(z)).sum();
+    let key = format!(
+        "mssao hit distances v1\nscene {}\neye {:?} target {:?}\nsize {}x{}\nradius {}\nrays {}\nseed {}\ndepth sample sum {samples:.6}\n",
+        r.view.name, r.eye, r.target, r.g.width, r.g.height, r.radius, r.rays, r.seed,
+    );
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    key.hash(&mut hasher);
+    let stem = cache.join(format!("hits-{:016x}", hasher.finish()));
+    let (data_path, key_path) = (stem.with_extension("f16"), stem.with_extension("txt"));
+    let expected = (r.g.width * r.g.height * r.rays) as usize;
+    if std::fs::read_to_string(&key_path).is_ok_and(|k| k == key) {
+        let bytes = std::fs::read(&data_path)?;
+        if bytes.len() == 2 * expected {
+            return Ok(bytes
+                .chunks_exact(2)
+                .map(|b| mssao::reference::f16_to_f32(u16::from_le_bytes([b[0], b[1]])))
+                .collect());
+        }
+    }
+    let tracer = Tracer::new(&r.view.mesh);
+    let bar = progress_bar(u64::from(r.g.height), &format!("hit distances, {}, rows", r.label));
+    let settings = TraceSettings { radius: r.radius, rays: r.rays, seed: r.seed };
+    let hits = tracer.trace_hit_distances(r.fc, r.g, r.camera, settings, &|rows| bar.set_position(rows as u64));
+    bar.finish();
+    std::fs::create_dir_all(cache)?;
+    let bytes: Vec<u8> = hits.iter().flat_map(|&t| mssao::reference::f32_to_f16(t).to_le_bytes()).collect();
+    std::fs::write(&data_path, bytes)?;
+    std::fs::write(&key_path, key)?;
+    // What is returned is what a cached run reads.
+    Ok(hits.iter().map(|&t| mssao::reference::f16_to_f32(mssao::reference::f32_to_f16(t))).collect())
 }
 
 /// A short name for a scene given by its file (its stem), or the atrium.

@@ -129,6 +129,50 @@ impl Tracer {
     }
 }
 
+impl Tracer {
+    /// The hit distance of every ray [`Tracer::trace`] casts, `rays` per texel in row order
+    /// (texel-major), `f32::INFINITY` for a miss within d_max and for every ray of a sky texel:
+    /// the same seeds and directions, so rho summed over a texel's distances over `rays` is its
+    /// ground truth. For splitting the truth by the distance of the occluders.
+    pub fn trace_hit_distances(
+        &self,
+        fc: &CpuFrame,
+        gbuffer: &GBuffer,
+        camera: &Camera,
+        settings: TraceSettings,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Vec<f32> {
+        let to_world = camera.view.inverse();
+        let rotate = Mat3::from_mat4(to_world);
+        let (w, h) = (gbuffer.width as usize, gbuffer.height as usize);
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let rows: Vec<Vec<f32>> = (0..h)
+            .into_par_iter()
+            .map(|y| {
+                let mut row = Vec::with_capacity(w * settings.rays as usize);
+                for x in 0..w {
+                    let seed = SplitMix::mix(settings.seed ^ SplitMix::mix((y * w + x) as u64));
+                    let p = [x as i32, y as i32];
+                    let (d, n) = gbuffer.texel(fc, p);
+                    if d == 0.0 {
+                        row.extend(std::iter::repeat(f32::INFINITY).take(settings.rays as usize));
+                        continue;
+                    }
+                    let position = to_world.transform_point3(fc.constants.eye_position(p, 1, d));
+                    let normal = (rotate * n).normalize();
+                    let skip = self_hit_distance(d, self.diagonal);
+                    cosine_directions(normal, seed, settings.rays, |dir| {
+                        row.push(self.hit_distance(position, dir, skip, settings.radius).unwrap_or(f32::INFINITY));
+                    });
+                }
+                progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+                row
+            })
+            .collect();
+        rows.into_iter().flatten().collect()
+    }
+}
+
 /// Traces every texel of a `width` x `height` image in parallel, a row at a time: `texel(x, y,
 /// seed)` returns its (AO, standard error) from the texel's own ray seed. Seeds are hashed, not
 /// just offset: SplitMix streams whose seeds differ by a multiple of its increment are the same
@@ -165,22 +209,28 @@ fn self_hit_distance(eye_depth: f32, diagonal: f32) -> f32 {
 /// (mean, standard error) of rho over cosine-weighted rays about `normal` (world space), `hit`
 /// giving each unit direction's hit distance within d_max.
 fn cosine_rays(normal: Vec3, seed: u64, settings: TraceSettings, hit: impl Fn(Vec3) -> Option<f32>) -> (f32, f32) {
-    let (tangent, bitangent) = normal.any_orthonormal_pair();
-    let mut rng = SplitMix(seed);
     let (mut sum, mut sum2) = (0.0f64, 0.0f64);
     let dmax = settings.radius;
-    for _ in 0..settings.rays {
-        let (u1, u2) = (rng.next_f32(), rng.next_f32());
-        let (r, phi) = (u1.sqrt(), std::f32::consts::TAU * u2);
-        let dir = tangent * (r * phi.cos()) + bitangent * (r * phi.sin()) + normal * (1.0 - u1).max(0.0).sqrt();
+    cosine_directions(normal, seed, settings.rays, |dir| {
         let rho = hit(dir).map_or(0.0, |t| 1.0 - (t * t / (dmax * dmax)).min(1.0));
         sum += f64::from(rho);
         sum2 += f64::from(rho) * f64::from(rho);
-    }
+    });
     let n = f64::from(settings.rays);
     let mean = sum / n;
     let variance = (sum2 / n - mean * mean).max(0.0);
     (mean as f32, (variance / n).sqrt() as f32)
+}
+
+/// Calls `ray` with each of `rays` cosine-weighted unit directions about `normal` from `seed`.
+fn cosine_directions(normal: Vec3, seed: u64, rays: u32, mut ray: impl FnMut(Vec3)) {
+    let (tangent, bitangent) = normal.any_orthonormal_pair();
+    let mut rng = SplitMix(seed);
+    for _ in 0..rays {
+        let (u1, u2) = (rng.next_f32(), rng.next_f32());
+        let (r, phi) = (u1.sqrt(), std::f32::consts::TAU * u2);
+        ray(tangent * (r * phi.cos()) + bitangent * (r * phi.sin()) + normal * (1.0 - u1).max(0.0).sqrt());
+    }
 }
 
 /// The G-buffer as a height field: each texel a planar patch (its eye position and normal)
