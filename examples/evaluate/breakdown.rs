@@ -33,6 +33,9 @@ pub struct Inputs<'a> {
     /// `rays` hit distances per texel (`Tracer::trace_hit_distances`).
     pub hits: &'a [f32],
     pub rays: u32,
+    /// Only the configurations whose label ("Horizon High", ...) contains one of these (all
+    /// when empty).
+    pub only: &'a [String],
 }
 
 const CLASSES: [&str; 6] = ["all", "open", "occluded", "depth edge", "thin", "behind thin"];
@@ -161,6 +164,9 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
                 _ => unreachable!("the presets have fixed levels"),
             };
             let label = format!("{estimator:?} {name}");
+            if !inp.only.is_empty() && !inp.only.iter().any(|part| label.contains(part.as_str())) {
+                continue;
+            }
             // The ablation: k = 1..levels levels (at least 2 without finest samples).
             let first = if settings.finest_samples == 0 { 2 } else { 1 };
             let mut outs: Vec<Option<Vec<f32>>> = vec![None; levels as usize + 1];

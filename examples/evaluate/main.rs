@@ -562,7 +562,16 @@ fn breakdown_scene(
     let hits = hit_distances(&args.cache.join("hits"), &request)?;
     breakdown::error_breakdown(
         tag,
-        &breakdown::Inputs { g: &g, inputs: &inputs, extent, radius, truth: &truth, hits: &hits, rays: args.rays },
+        &breakdown::Inputs {
+            g: &g,
+            inputs: &inputs,
+            extent,
+            radius,
+            truth: &truth,
+            hits: &hits,
+            rays: args.rays,
+            only: &args.only,
+        },
     )?;
     gbuffer.destroy(&harness.device);
     gpu_mesh.destroy(&harness.device);
