@@ -62,10 +62,10 @@ Horizon horizon_start(vec3 n) {
     h.inv_radius2 = 1.0 / (frame.radius * frame.radius);
     h.occlusion = vec4(-1.0);
     h.top = vec4(0.0);
-    h.inner = vec4(0.0);
+    h.inner = vec4(-1.0);
     h.occlusion_steep = vec4(-1.0);
     h.top_steep = vec4(0.0);
-    h.inner_steep = vec4(0.0);
+    h.inner_steep = vec4(-1.0);
     return h;
 }
 
@@ -83,7 +83,7 @@ void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, f
     bvec4 flat_octant = equal(vec4(octant), vec4(0.0, 1.0, 2.0, 3.0));
     bvec4 steep_octant = equal(vec4(octant), vec4(4.0, 5.0, 6.0, 7.0));
     bool in_ring = mask != 0.0 && ring != 0.0, in_inner = mask != 0.0 && ring == 0.0;
-    float occlusion = in_ring ? rho * u : -1.0, top = in_ring ? u : 0.0, inner = in_inner ? u : 0.0;
+    float occlusion = in_ring ? rho * u : -1.0, top = in_ring ? u : 0.0, inner = in_inner ? u : -1.0;
     h.occlusion = mix(h.occlusion, max(h.occlusion, vec4(occlusion)), flat_octant);
     h.top = mix(h.top, max(h.top, vec4(top)), flat_octant);
     h.inner = mix(h.inner, max(h.inner, vec4(inner)), flat_octant);
@@ -94,8 +94,15 @@ void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, f
 
 // A level's horizon AO: per octant S max(0, 1 - U_in / U), averaged over the octants seen.
 float horizon_result(Horizon h) {
-    vec4 visible = max(h.occlusion, 0.0) * max(vec4(0.0), 1.0 - h.inner / max(h.top, vec4(1e-30)));
-    vec4 visible_steep = max(h.occlusion_steep, 0.0) * max(vec4(0.0), 1.0 - h.inner_steep / max(h.top_steep, vec4(1e-30)));
+    // An octant where no inner sample landed takes the mean inner horizon of those where one
+    // did (0 when none did), as the octants without a ring sample are taken to be like the others.
+    vec4 seen_inner = step(vec4(0.0), h.inner), seen_inner_steep = step(vec4(0.0), h.inner_steep);
+    float inner_count = dot(seen_inner + seen_inner_steep, vec4(1.0));
+    float inner_mean = inner_count > 0.0 ? dot(max(h.inner, 0.0) + max(h.inner_steep, 0.0), vec4(1.0)) / inner_count : 0.0;
+    vec4 inner = mix(vec4(inner_mean), h.inner, seen_inner);
+    vec4 inner_steep = mix(vec4(inner_mean), h.inner_steep, seen_inner_steep);
+    vec4 visible = max(h.occlusion, 0.0) * max(vec4(0.0), 1.0 - inner / max(h.top, vec4(1e-30)));
+    vec4 visible_steep = max(h.occlusion_steep, 0.0) * max(vec4(0.0), 1.0 - inner_steep / max(h.top_steep, vec4(1e-30)));
     vec4 seen = step(vec4(0.0), h.occlusion) + step(vec4(0.0), h.occlusion_steep);
     float sectors = dot(seen, vec4(1.0));
     return sectors > 0.0 ? dot(visible + visible_steep, vec4(1.0)) / sectors : 0.0;

@@ -45,7 +45,7 @@ pub const HORIZON_SECTORS: usize = 8;
 /// A receiver's horizons per azimuth sector of its tangent plane (twin of `Horizon` in
 /// `glsl/level_ao.glsl`, where the estimator is derived): over the level's ring the max of
 /// rho(t) u (-1 while no ring sample landed in the sector) and of u (u = sin^2 of the elevation
-/// above the tangent plane), inside the ring the max of u.
+/// above the tangent plane), inside the ring the max of u (-1 while no inner sample landed).
 #[derive(Clone, Copy, Debug)]
 pub struct Horizon {
     e1: Vec3,
@@ -66,7 +66,7 @@ impl Horizon {
             e2: Vec3::new(b, s + n.y * n.y * a, -n.y),
             occlusion: [-1.0; HORIZON_SECTORS],
             top: [0.0; HORIZON_SECTORS],
-            inner: [0.0; HORIZON_SECTORS],
+            inner: [-1.0; HORIZON_SECTORS],
         }
     }
 
@@ -94,12 +94,30 @@ impl Horizon {
     }
 
     /// The level's AO (twin of `horizon_result`): per sector S max(0, 1 - U_in / U), the mean
-    /// over the sectors a ring sample landed in.
+    /// over the sectors a ring sample landed in; a sector no inner sample landed in takes the
+    /// mean U_in of those one did.
     pub fn result(&self) -> f32 {
         let (mut visible, mut sectors) = (0.0, 0.0);
+        // An octant where no inner sample landed takes the mean inner horizon of those where
+        // one did (0 when none did), as the octants without a ring sample are taken to be like
+        // the others.
+        let (mut in_sum, mut in_n) = (0.0, 0.0);
+        for k in 0..HORIZON_SECTORS {
+            if self.inner[k] >= 0.0 {
+                in_sum += self.inner[k];
+                in_n += 1.0;
+            }
+        }
         for k in 0..HORIZON_SECTORS {
             if self.occlusion[k] >= 0.0 {
-                visible += self.occlusion[k] * (1.0 - self.inner[k] / self.top[k].max(1e-30)).max(0.0);
+                let inner = if self.inner[k] >= 0.0 {
+                    self.inner[k]
+                } else if in_n > 0.0 {
+                    in_sum / in_n
+                } else {
+                    0.0
+                };
+                visible += self.occlusion[k] * (1.0 - inner / self.top[k].max(1e-30)).max(0.0);
                 sectors += 1.0;
             }
         }
@@ -280,4 +298,28 @@ pub fn blur(fc: &CpuFrame, level: &ChainLevel, raw: &[[f32; 2]], p: [i32; 2]) ->
         }
     }
     acc / wsum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ring's occluder hidden below the inner horizon in one octant, and in another octant
+    /// where no inner sample landed (at `r_max` 5 a coarse level's inner disc holds only the 4
+    /// diagonal offsets, so half the octants have none): the second is taken to be hidden like
+    /// the first, not open. Without that, the level counts in the second octant what the finer
+    /// levels already counted, and the result is 0.1 instead of 0.
+    #[test]
+    fn an_octant_without_inner_samples_takes_the_others_inner_horizon() {
+        let mut h = Horizon::new(Vec3::Z);
+        for k in [0, 1] {
+            h.occlusion[k] = 0.2;
+            h.top[k] = 0.4;
+        }
+        h.inner[0] = 0.4;
+        assert!(h.result().abs() < 1e-6, "{}", h.result());
+        // With no inner sample anywhere the ring is open below: its full occlusion.
+        h.inner[0] = -1.0;
+        assert!((h.result() - 0.2).abs() < 1e-6, "{}", h.result());
+    }
 }
