@@ -88,7 +88,7 @@ struct Args {
     #[arg(long)]
     quick: bool,
     /// Only the MSSAO configurations whose label contains one of these, comma separated (the
-    /// peers all run).
+    /// peers all run); with --error-breakdown, its labels ("Published Low" .. "Horizon High").
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Instead of the evaluation: the error of the presets Low, Medium and High with both
