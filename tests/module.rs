@@ -518,9 +518,9 @@ fn both_estimators_follow_the_definition_on_a_plane_a_corner_and_a_step() {
         // every sample in the receiver's tangent plane has n . v = 0; measured 3e-4, from the
         // coarse levels' averaged depths). Published: the corner within 30% (measured mean
         // |error| 23%, bias +13%: each neighbour on the wall counts at its full cosine), the
-        // step within 35% (25%, +11%). Horizon: the corner within 35% (+24%: each octant takes
+        // step within 35% (25%, +11%). Horizon: the corner within 35% (+19%: each octant takes
         // the highest horizon of its samples, while the wall's varies across the octant), the
-        // step within 25% (bias +2%, mean |error| 16%).
+        // step within 25% (bias -3%, mean |error| 14%).
         for (i, (estimator, corner, step)) in
             [("published", 0.30, 0.35), ("horizon", 0.35, 0.25)].into_iter().enumerate()
         {

@@ -123,7 +123,7 @@ fn peer_budgets_out_of_range_are_refused() {
 /// estimator (the mean of rho cos over screen-space neighbours) counts every neighbour of a
 /// gently curved surface at its full cosine, however little of the hemisphere it hides (3x to
 /// 13x the closed form); the horizon estimator counts each by how far it raises its octant's
-/// horizon (measured 11-16% low: the max of rho u in each level's ring takes the falloff at
+/// horizon (measured 18-24% low: the max of rho u in each level's ring takes the falloff at
 /// the ring's outer part); the horizon methods integrate the hidden solid angle but their
 /// falloff and bias lose the gentle rise.
 /// Measured on the CPU references against the closed form, at the centre of the image.
