@@ -24,7 +24,8 @@
 // keeps, over its ring, U = max u and S = max rho u (both
 // order-free, so the grid is walked as it is), and the inner horizon U_in = max u over its
 // own samples inside the ring's inner radius, which see at this level's resolution what the
-// finer levels integrate. The ring's band [0, U] is taken at its mean falloff S / U, and the
+// finer levels integrate (an octant none of them landed in takes the others' mean: at r_max 5
+// the inner disc holds only the 4 diagonal offsets). The ring's band [0, U] is taken at its mean falloff S / U, and the
 // part below U_in is hidden: the sector adds S max(0, 1 - U_in / U) (exactly HBAO's
 // rho (u - h) when the ring holds one sample of the sector). The level's value is the mean
 // over the sectors where a ring sample landed in the level (the others taken to be like
@@ -44,7 +45,7 @@ struct Horizon {
     float inv_radius2; // 1 / d_max^2, so that a sample's falloff is a product
     vec4 occlusion; // per octant 0..3 (|a| >= |b|; 4..7 the *_steep): max of rho(t) u over the ring, -1: none
     vec4 top;       // max of u over the ring's samples
-    vec4 inner;     // max of u over the samples inside the ring
+    vec4 inner;     // max of u over the samples inside the ring, -1: none
     vec4 occlusion_steep;
     vec4 top_steep;
     vec4 inner_steep;
