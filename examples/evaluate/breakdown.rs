@@ -36,6 +36,8 @@ pub struct Inputs<'a> {
     /// Only the configurations whose label ("Horizon High", ...) contains one of these (all
     /// when empty).
     pub only: &'a [String],
+    /// The finest samples of every preset instead of its own, when given.
+    pub finest_samples: Option<u32>,
 }
 
 const CLASSES: [&str; 6] = ["all", "open", "occluded", "depth edge", "thin", "behind thin"];
@@ -159,6 +161,9 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
             settings.estimator = estimator;
             settings.temporal_weight = None;
             settings.output = OutputValue::Occlusion;
+            if let Some(n) = inp.finest_samples {
+                settings.finest_samples = n;
+            }
             let levels = match settings.levels {
                 Levels::Fixed(l) => l,
                 _ => unreachable!("the presets have fixed levels"),

@@ -97,6 +97,9 @@ struct Args {
     /// (traced once with the same seeds, cached under --cache).
     #[arg(long)]
     error_breakdown: bool,
+    /// With --error-breakdown: this many finest samples in every preset instead of its own.
+    #[arg(long)]
+    breakdown_finest_samples: Option<u32>,
 }
 
 /// The evaluation's camera: 60 degrees vertical, standard depth between `planes`.
@@ -571,6 +574,7 @@ fn breakdown_scene(
             hits: &hits,
             rays: args.rays,
             only: &args.only,
+            finest_samples: args.breakdown_finest_samples,
         },
     )?;
     gbuffer.destroy(&harness.device);
