@@ -441,22 +441,24 @@ fn each_estimators_bias_at_a_corner_and_a_step_has_its_measured_sign_and_size() 
     type Case<'a> = (&'static str, Vec<Prim>, Camera, Box<dyn Fn(Vec3) -> (f32, f32) + 'a>, [(f32, f32, f32); 2]);
     let cases: Vec<Case> = vec![
         // Measured: published bias +12.7% (each neighbour on the wall counts at its full
-        // cosine), mean |error| 22.7%; horizon +23.9% (each octant takes the highest horizon of
-        // its samples), 24.5%.
+        // cosine), mean |error| 22.7%; horizon +18.7% (each octant takes the highest horizon of
+        // its samples; +23.9% before the octants without an inner sample took the others'
+        // inner horizon, 56ea8d8).
         (
             "inner corner",
             vec![floor, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }],
             scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.0, 0.5), aspect, 0.1, 100.0),
             Box::new(|p: Vec3| (corner_closed_form(p.z), p.z)),
-            [(0.10, 0.155, 0.25), (0.21, 0.27, 0.27)],
+            [(0.10, 0.155, 0.25), (0.16, 0.22, 0.27)],
         ),
-        // Measured: published +10.7%, mean |error| 25.1%; horizon +2.3%, 16.0%.
+        // Measured: published +10.7%, mean |error| 25.1%; horizon -2.6% (+2.3% before the
+        // inner horizon's fill).
         (
             "step",
             vec![floor, Prim::Cuboid { min: Vec3::new(-20.0, 0.0, -20.0), max: Vec3::new(0.0, step_height, 20.0) }],
             scene::camera(Vec3::new(4.0, 2.5, 0.0), Vec3::new(0.5, 0.0, 0.0), aspect, 0.1, 100.0),
             Box::new(|p: Vec3| (interpolate(&step, p.x), p.x)),
-            [(0.085, 0.13, 0.27), (0.005, 0.045, 0.18)],
+            [(0.085, 0.13, 0.27), (-0.045, -0.005, 0.18)],
         ),
     ];
     let mut e = common::engine(scene::raycast(&cases[0].1, &cases[0].2, w, h, 1.0));
