@@ -199,11 +199,12 @@ impl Default for Settings {
     }
 }
 
-/// Quality presets: each is [`Settings::default`] with other levels, samples and sampling,
-/// chosen from the measured Pareto front of `examples/evaluate` on the built-in atrium, Crytek
-/// and Dabrovic Sponza at 1024x1024 (lavapipe; docs/evaluation.md has the tables). RMSE below is
-/// against ray-traced ground truth (atrium / Crytek / Dabrovic), single frames; the published
-/// parameters give 0.063 / 0.140 / 0.085.
+/// Quality presets: each is [`Settings::default`] with other levels, samples, sampling and
+/// estimator, chosen from the measured Pareto front of `examples/evaluate` on the built-in
+/// atrium, Crytek and Dabrovic Sponza at 512x512 and 1024x1024 (lavapipe; docs/evaluation.md
+/// has the tables). Each step is more accurate than the one below it on all three scenes at
+/// both sizes. RMSE below is against ray-traced ground truth at 1024x1024 (atrium / Crytek /
+/// Dabrovic), single frames; the published parameters give 0.063 / 0.140 / 0.085.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Preset {
@@ -217,8 +218,10 @@ pub enum Preset {
     /// per texel against `r_max` 5's 9); on the Sponzas it removes part of the over-occlusion
     /// (Dabrovic 0.086 with `r_max` 5), on the atrium it costs 0.0013.
     Medium,
-    /// 6 levels, `r_max` 5, 16 finest samples, the whole grid: the most accurate configuration
-    /// measured (0.062 / 0.140 / 0.084).
+    /// 6 levels, `r_max` 5, 16 finest samples, the whole grid, the horizon estimator: 0.062 /
+    /// 0.139 / 0.070, against the published estimator's 0.062 / 0.140 / 0.084 with the same
+    /// grid (more accurate on all three scenes at 512 and 1024; not interleaved, where the
+    /// horizon estimator is biased low).
     High,
 }
 
@@ -250,12 +253,12 @@ fn parse_named<T: Copy>(
 impl Settings {
     /// The settings of a preset for a scene whose radius of influence is `radius` units.
     pub fn preset(preset: Preset, radius: f32) -> Self {
-        let (levels, r_max, finest_samples, interleave) = match preset {
-            Preset::Low => (5, 5.0, 0, true),
-            Preset::Medium => (5, 8.0, 4, true),
-            Preset::High => (6, 5.0, 16, false),
+        let (levels, r_max, finest_samples, interleave, estimator) = match preset {
+            Preset::Low => (5, 5.0, 0, true, Estimator::Published),
+            Preset::Medium => (5, 8.0, 4, true, Estimator::Published),
+            Preset::High => (6, 5.0, 16, false, Estimator::Horizon),
         };
-        Self { levels: Levels::Fixed(levels), r_max, finest_samples, interleave, radius, ..Self::default() }
+        Self { levels: Levels::Fixed(levels), r_max, finest_samples, interleave, estimator, radius, ..Self::default() }
     }
 
     /// Checks every field against its documented range.

@@ -286,10 +286,14 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             s
         };
         out.push((format!("preset {name}"), settings));
-        // The horizon estimator with the preset's settings, whatever the preset holds.
-        out.push((format!("Horizon, preset {name}"), {
+        // The other estimator with the preset's settings.
+        let (other, label) = match settings.estimator {
+            Estimator::Published => (Estimator::Horizon, "Horizon"),
+            _ => (Estimator::Published, "Published"),
+        };
+        out.push((format!("{label}, preset {name}"), {
             let mut s = settings;
-            s.estimator = Estimator::Horizon;
+            s.estimator = other;
             s
         }));
     }
