@@ -166,7 +166,7 @@ impl Running {
             scene_name: view.name,
             radius,
             preset,
-            estimator: Estimator::Published,
+            estimator: Settings::preset(preset, radius).estimator,
             mode: ViewMode { ao: true, ao_only: false, method: AoMethod::Mssao },
             camera,
             held: HashSet::new(),
@@ -181,7 +181,8 @@ impl Running {
         })
     }
 
-    /// The module's settings: the preset at the radius, with the chosen estimator.
+    /// The module's settings: the preset at the radius, with the chosen estimator (the preset's
+    /// own until X is pressed).
     fn settings(&self) -> Settings {
         let mut s = Settings::preset(self.preset, self.radius);
         s.estimator = self.estimator;
@@ -204,11 +205,13 @@ impl Running {
             KeyCode::KeyP => {
                 let next = PRESETS.iter().position(|&p| p == self.preset).map_or(0, |i| (i + 1) % PRESETS.len());
                 self.preset = PRESETS[next];
+                self.estimator = Settings::preset(self.preset, self.radius).estimator;
                 self.renderer.set_settings(self.settings())?;
                 println!(
-                    "key P: preset {:?} ({} finest samples)",
+                    "key P: preset {:?} ({} finest samples, {:?})",
                     self.preset,
-                    self.renderer.settings().finest_samples
+                    self.renderer.settings().finest_samples,
+                    self.estimator
                 );
             }
             KeyCode::KeyX => {
