@@ -190,6 +190,14 @@ fn height_field_reference(
     .0)
 }
 
+/// The CPU reference's frame of the default settings at `radius` (the ground truth's and the
+/// metrics' reconstruction of the G-buffer).
+fn frame_at_radius(radius: f32, extent: vk::Extent2D, inputs: &mssao::FrameInputs) -> mssao::Result<CpuFrame> {
+    let mut settings = Settings::default();
+    settings.radius = radius;
+    CpuFrame::new(&settings, extent, inputs, FrameSequence::FIRST)
+}
+
 /// A progress bar on stderr: `what`, position and length, elapsed and remaining time.
 fn progress_bar(len: u64, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);
@@ -568,16 +576,7 @@ fn breakdown_scene(
     harness.one_shot(|cmd| gbuffer.record(&harness.device, cmd, &gpu_mesh, &camera))?;
     let g = gbuffer.read_back(harness)?;
     let inputs = gbuffer.inputs(0, camera, None);
-    let fc = CpuFrame::new(
-        &{
-            let mut s = Settings::default();
-            s.radius = radius;
-            s
-        },
-        extent,
-        &inputs,
-        FrameSequence::FIRST,
-    )?;
+    let fc = frame_at_radius(radius, extent, &inputs)?;
     let label = format!("radius {radius}");
     let request = TraceRequest {
         view,
@@ -1032,16 +1031,7 @@ fn evaluate_radius(
     let extent = gbuffer.depth.extent;
     let (w, h) = (extent.width, extent.height);
     let constants_inputs = gbuffer.inputs(0, *camera, None);
-    let fc = CpuFrame::new(
-        &{
-            let mut s = Settings::default();
-            s.radius = radius;
-            s
-        },
-        extent,
-        &constants_inputs,
-        FrameSequence::FIRST,
-    )?;
+    let fc = frame_at_radius(radius, extent, &constants_inputs)?;
     let surface = g.surface_mask(&fc);
     let start = std::time::Instant::now();
     let label = format!("radius {radius}");

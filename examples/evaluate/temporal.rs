@@ -128,6 +128,19 @@ struct PathFrame {
 /// Where texel `p` of `frame` was in `previous`: `Some(q)` when it was visible there (on
 /// screen and within 1% of the depth found there), `None` when newly visible.
 fn reproject(frame: &PathFrame, previous: &PathFrame, p: [i32; 2], d: f32) -> Option<usize> {
+    let (at, depth) = previous_screen_point(frame, previous, p, d)?;
+    let (w, h) = (previous.g.width as i32, previous.g.height as i32);
+    let q = [at.x.floor() as i32, at.y.floor() as i32];
+    if q[0] < 0 || q[1] < 0 || q[0] >= w || q[1] >= h {
+        return None;
+    }
+    let found = previous.g.eye_depth(&previous.fc, q);
+    (found != 0.0 && (1.0 - found / depth).abs() < 0.01).then_some((q[1] * w + q[0]) as usize)
+}
+
+/// Where the point at texel `p` of `frame` (eye depth `d`) lies on `previous`'s screen, in
+/// texels, and its eye depth there; `None` behind that camera.
+fn previous_screen_point(frame: &PathFrame, previous: &PathFrame, p: [i32; 2], d: f32) -> Option<(glam::Vec2, f32)> {
     let eye = frame.fc.constants.eye_position(p, 1, d);
     let world = frame.camera.view.inverse() * eye.extend(1.0);
     let prev_eye = previous.camera.view * world;
@@ -136,13 +149,8 @@ fn reproject(frame: &PathFrame, previous: &PathFrame, p: [i32; 2], d: f32) -> Op
         return None;
     }
     let ndc = clip.xy() / clip.w;
-    let (w, h) = (previous.g.width as i32, previous.g.height as i32);
-    let q = [((ndc.x * 0.5 + 0.5) * w as f32).floor() as i32, ((ndc.y * 0.5 + 0.5) * h as f32).floor() as i32];
-    if q[0] < 0 || q[1] < 0 || q[0] >= w || q[1] >= h {
-        return None;
-    }
-    let found = previous.g.eye_depth(&previous.fc, q);
-    (found != 0.0 && (1.0 - found / -prev_eye.z).abs() < 0.01).then_some((q[1] * w + q[0]) as usize)
+    let (w, h) = (previous.g.width as f32, previous.g.height as f32);
+    Some((glam::Vec2::new((ndc.x * 0.5 + 0.5) * w, (ndc.y * 0.5 + 0.5) * h), -prev_eye.z))
 }
 
 /// The previous frame's value at texel `p` of `frame` (eye depth `d`), resampled as the
@@ -158,16 +166,9 @@ fn resample_previous(
     values: &[f32],
     noise: Option<&[f32]>,
 ) -> Option<(f32, f32)> {
-    let eye = frame.fc.constants.eye_position(p, 1, d);
-    let world = frame.camera.view.inverse() * eye.extend(1.0);
-    let prev_eye = previous.camera.view * world;
-    let clip = previous.camera.projection * prev_eye;
-    if clip.w <= 0.0 {
-        return None;
-    }
-    let ndc = clip.xy() / clip.w;
+    let (point, depth) = previous_screen_point(frame, previous, p, d)?;
     let (w, h) = (previous.g.width as i32, previous.g.height as i32);
-    let at = glam::Vec2::new((ndc.x * 0.5 + 0.5) * w as f32, (ndc.y * 0.5 + 0.5) * h as f32) - 0.5;
+    let at = point - 0.5;
     let base = at.floor();
     let f = at - base;
     let (mut sum, mut weights, mut taps) = (0.0f32, 0.0f32, Vec::new());
@@ -177,7 +178,7 @@ fn resample_previous(
             continue;
         }
         let found = previous.g.eye_depth(&previous.fc, q);
-        if !(found != 0.0 && (1.0 - found / -prev_eye.z).abs() < 0.01) {
+        if !(found != 0.0 && (1.0 - found / depth).abs() < 0.01) {
             continue;
         }
         let weight = if dx == 0 { 1.0 - f.x } else { f.x } * if dy == 0 { 1.0 - f.y } else { f.y };
