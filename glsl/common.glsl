@@ -28,12 +28,12 @@ layout(set = 0, binding = 0, std140) uniform Frame {
     uint history_valid;            // 1 when last frame's history may be read
     float history_depth_tolerance; // relative eye-depth difference a history texel may have
     uint output_accessibility;     // 1: output 1 - occlusion, 0: occlusion
-    uint apron;                    // texels a coarse-level tile loads beyond its edges
+    uint history_taps;             // history texels read: 0 nearest, 1 depth-aware bilinear
     vec2 sample_rotation;          // cos, sin of this frame's rotation of the finest disk
     uint grid_phase;               // this frame's flip of the interleaved parities (x bit 0, y bit 1)
-    uint history_taps;             // history texels read: 0 nearest, 1 depth-aware bilinear
     uint padding0;                 // pads the last row to 16 bytes
     uint padding1;
+    uint padding2;
 } frame;
 
 // Specialisation constants, fixed when the module builds its pipelines from the settings:

@@ -136,19 +136,17 @@ pub struct FrameConstants {
     pub history_depth_tolerance: f32,
     /// 1 when the output is accessibility (1 - occlusion), 0 for occlusion.
     pub output_accessibility: u32,
-    /// Texels a coarse-level tile loads beyond its edges: the farthest a sample can reach.
-    pub apron: u32,
+    /// Which history texels the temporal filter reads: 0 the nearest, 1 the depth-aware
+    /// bilinear footprint ([`Settings::history_taps`]).
+    pub history_taps: u32,
     /// Cosine and sine of this frame's rotation of the finest Poisson disk
     /// ([`Settings::rotate_samples`]; 1, 0 otherwise).
     pub sample_rotation: [f32; 2],
     /// This frame's flip of the interleaved parities, x in bit 0, y in bit 1
     /// ([`Settings::rotate_samples`]; 0 otherwise).
     pub grid_phase: u32,
-    /// Which history texels the temporal filter reads: 0 the nearest, 1 the depth-aware
-    /// bilinear footprint ([`Settings::history_taps`]).
-    pub history_taps: u32,
     /// Pads the last row to 16 bytes.
-    pub padding: [u32; 2],
+    pub padding: [u32; 3],
 }
 
 /// Where a frame stands in the module's sequence of frames.
@@ -232,14 +230,13 @@ impl FrameConstants {
             history_valid: u32::from(temporal_on),
             history_depth_tolerance: settings.temporal_depth_tolerance,
             output_accessibility: u32::from(settings.output == OutputValue::Accessibility),
-            apron: settings.apron(),
-            sample_rotation,
-            grid_phase,
             history_taps: match settings.history_taps {
                 HistoryTaps::Nearest => 0,
                 HistoryTaps::DepthBilinear => 1,
             },
-            padding: [0; 2],
+            sample_rotation,
+            grid_phase,
+            padding: [0; 3],
         })
     }
 

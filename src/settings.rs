@@ -308,11 +308,6 @@ impl Settings {
         Ok(())
     }
 
-    /// The sampling apron of the coarse levels' workgroup tiles: the farthest texel a sample can
-    /// land from its pixel.
-    pub(crate) fn apron(&self) -> u32 {
-        self.r_max.ceil() as u32
-    }
 }
 
 /// The level count used for an extent, and why.
