@@ -209,9 +209,10 @@ impl Default for Settings {
 #[non_exhaustive]
 pub enum Preset {
     /// 5 levels, `r_max` 5, interleaved, no finest samples (the full-resolution level only
-    /// upsamples): RMSE 0.067 / 0.141 / 0.084, faster than Blizzard with 8 samples and more
-    /// accurate on all three scenes (0.079 / 0.146 / 0.085). Without the finest level the
-    /// published estimator also loses part of its over-occlusion on the Sponzas.
+    /// upsamples): RMSE 0.067 / 0.141 / 0.084 at 0.6x the time of Blizzard with 8 samples, which
+    /// it beats on all three scenes (0.079 / 0.146 / 0.085); at 512x512 not on Dabrovic (0.087
+    /// against 0.086). Without the finest level the published estimator also loses part of its
+    /// over-occlusion on the Sponzas.
     Low,
     /// 5 levels, `r_max` 8, interleaved, 4 finest samples: 0.065 / 0.141 / 0.083. The larger cap
     /// lets each level reach further before the next takes over (with interleaving, 16 samples
