@@ -119,3 +119,24 @@ fn the_height_field_reference_finds_what_the_screen_shows_and_respects_its_thick
     let worst = open.ao.iter().cloned().fold(0.0f32, f32::max);
     assert!(worst == 0.0, "an open plane seen at a slant is occluded up to {worst}");
 }
+
+/// The hit distances the error breakdown splits by band are the ground truth's own rays: rho
+/// summed over each texel's distances, over the ray count, is its traced AO (catches a seed,
+/// ray origin or direction that differs between the two, which would split another truth).
+#[test]
+fn the_hit_distances_are_the_ground_truths_rays() {
+    let (w, h) = (16, 16);
+    let TwoPlanes { tracer, camera, gbuffer: g, constants: fc } = two_planes(w, h);
+    let trace = TraceSettings { radius: DMAX, rays: 64, seed: 7 };
+    let gt = tracer.trace(&fc, &g, &camera, trace, &|_| {});
+    let hits = tracer.trace_hit_distances(&fc, &g, &camera, trace, &|_| {});
+    assert_eq!(hits.len(), (w * h * trace.rays) as usize);
+    let rho = |t: f32| if t.is_finite() { 1.0 - (t * t / (DMAX * DMAX)).min(1.0) } else { 0.0 };
+    let mut occluded = 0;
+    for (i, texel) in hits.chunks(trace.rays as usize).enumerate() {
+        let ao = texel.iter().map(|&t| f64::from(rho(t))).sum::<f64>() / f64::from(trace.rays);
+        assert!((ao - f64::from(gt.ao[i])).abs() < 1e-6, "texel {i}: {ao} from the distances, {} traced", gt.ao[i]);
+        occluded += usize::from(ao > 0.0);
+    }
+    assert!(occluded > 100, "only {occluded} texels see the other plane");
+}

@@ -14,7 +14,7 @@ use super::raster::Mesh;
 use crate::reference::CpuFrame;
 use crate::reference::GBuffer;
 use crate::Camera;
-use glam::{Mat3, Vec3};
+use glam::{Mat3, Mat4, Vec3};
 use glam_bvh::Vec3A;
 use obvhs::bvh2::Bvh2;
 use obvhs::ray::{Ray, RayHit};
@@ -114,22 +114,14 @@ impl Tracer {
         progress: &(dyn Fn(usize) + Sync),
     ) -> GroundTruth {
         let to_world = camera.view.inverse();
-        let rotate = Mat3::from_mat4(to_world);
         trace_texels(gbuffer.width, gbuffer.height, settings, progress, |x, y, seed| {
-            let p = [x as i32, y as i32];
-            let (d, n) = gbuffer.texel(fc, p);
-            if d == 0.0 {
+            let Some((position, normal, skip)) = self.ray_origin(fc, gbuffer, to_world, [x as i32, y as i32]) else {
                 return (0.0, 0.0);
-            }
-            let position = to_world.transform_point3(fc.constants.eye_position(p, 1, d));
-            let normal = (rotate * n).normalize();
-            let skip = self_hit_distance(d, self.diagonal);
+            };
             cosine_rays(normal, seed, settings, |dir| self.hit_distance(position, dir, skip, settings.radius))
         })
     }
-}
 
-impl Tracer {
     /// The hit distance of every ray [`Tracer::trace`] casts, `rays` per texel in row order
     /// (texel-major), `f32::INFINITY` for a miss within d_max and for every ray of a sky texel:
     /// the same seeds and directions, so rho summed over a texel's distances over `rays` is its
@@ -143,40 +135,34 @@ impl Tracer {
         progress: &(dyn Fn(usize) + Sync),
     ) -> Vec<f32> {
         let to_world = camera.view.inverse();
-        let rotate = Mat3::from_mat4(to_world);
-        let (w, h) = (gbuffer.width as usize, gbuffer.height as usize);
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        let rows: Vec<Vec<f32>> = (0..h)
-            .into_par_iter()
-            .map(|y| {
-                let mut row = Vec::with_capacity(w * settings.rays as usize);
-                for x in 0..w {
-                    let seed = SplitMix::mix(settings.seed ^ SplitMix::mix((y * w + x) as u64));
-                    let p = [x as i32, y as i32];
-                    let (d, n) = gbuffer.texel(fc, p);
-                    if d == 0.0 {
-                        row.extend(std::iter::repeat(f32::INFINITY).take(settings.rays as usize));
-                        continue;
-                    }
-                    let position = to_world.transform_point3(fc.constants.eye_position(p, 1, d));
-                    let normal = (rotate * n).normalize();
-                    let skip = self_hit_distance(d, self.diagonal);
-                    cosine_directions(normal, seed, settings.rays, |dir| {
-                        row.push(self.hit_distance(position, dir, skip, settings.radius).unwrap_or(f32::INFINITY));
-                    });
-                }
-                progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                row
-            })
-            .collect();
-        rows.into_iter().flatten().collect()
+        let texels = each_texel(gbuffer.width, gbuffer.height, settings, progress, |x, y, seed| {
+            let mut distances = Vec::with_capacity(settings.rays as usize);
+            match self.ray_origin(fc, gbuffer, to_world, [x as i32, y as i32]) {
+                None => distances.resize(settings.rays as usize, f32::INFINITY),
+                Some((position, normal, skip)) => cosine_directions(normal, seed, settings.rays, |dir| {
+                    distances.push(self.hit_distance(position, dir, skip, settings.radius).unwrap_or(f32::INFINITY));
+                }),
+            }
+            distances
+        });
+        texels.into_iter().flatten().collect()
+    }
+
+    /// Where texel `p`'s rays start (world position, unit world normal) and the distance below
+    /// which their hits are ignored; `None` for sky.
+    fn ray_origin(&self, fc: &CpuFrame, gbuffer: &GBuffer, to_world: Mat4, p: [i32; 2]) -> Option<(Vec3, Vec3, f32)> {
+        let (d, n) = gbuffer.texel(fc, p);
+        if d == 0.0 {
+            return None;
+        }
+        let position = to_world.transform_point3(fc.constants.eye_position(p, 1, d));
+        let normal = (Mat3::from_mat4(to_world) * n).normalize();
+        Some((position, normal, self_hit_distance(d, self.diagonal)))
     }
 }
 
-/// Traces every texel of a `width` x `height` image in parallel, a row at a time: `texel(x, y,
-/// seed)` returns its (AO, standard error) from the texel's own ray seed. Seeds are hashed, not
-/// just offset: SplitMix streams whose seeds differ by a multiple of its increment are the same
-/// stream shifted, and neighbours would correlate. `progress` is called with the rows done.
+/// Traces every texel of a `width` x `height` image ([`each_texel`]): `texel(x, y, seed)`
+/// returns its (AO, standard error).
 fn trace_texels(
     width: u32,
     height: u32,
@@ -184,9 +170,25 @@ fn trace_texels(
     progress: &(dyn Fn(usize) + Sync),
     texel: impl Fn(usize, usize, u64) -> (f32, f32) + Sync,
 ) -> GroundTruth {
+    let (ao, std_error) = each_texel(width, height, settings, progress, texel).into_iter().unzip();
+    GroundTruth { ao, std_error, rays: settings.rays }
+}
+
+/// Runs `texel(x, y, seed)` on every texel of a `width` x `height` image in parallel, a row at
+/// a time, each with the texel's own ray seed, and returns the results in row order. Seeds are
+/// hashed, not just offset: SplitMix streams whose seeds differ by a multiple of its increment
+/// are the same stream shifted, and neighbours would correlate. `progress` is called with the
+/// rows done.
+fn each_texel<T: Send>(
+    width: u32,
+    height: u32,
+    settings: TraceSettings,
+    progress: &(dyn Fn(usize) + Sync),
+    texel: impl Fn(usize, usize, u64) -> T + Sync,
+) -> Vec<T> {
     let (w, h) = (width as usize, height as usize);
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let rows: Vec<Vec<(f32, f32)>> = (0..h)
+    let rows: Vec<Vec<T>> = (0..h)
         .into_par_iter()
         .map(|y| {
             let row =
@@ -195,8 +197,7 @@ fn trace_texels(
             row
         })
         .collect();
-    let (ao, std_error) = rows.into_iter().flatten().unzip();
-    GroundTruth { ao, std_error, rays: settings.rays }
+    rows.into_iter().flatten().collect()
 }
 
 /// Rays start at the surface point itself, so distances are measured from it, and ignore hits
