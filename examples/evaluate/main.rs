@@ -132,6 +132,20 @@ pub struct TraceRequest<'a> {
     pub seed: u64,
 }
 
+impl<'a> TraceRequest<'a> {
+    /// The trace of `view`'s main image at `radius` (label "radius R", seed 1): the one the
+    /// evaluation scores against and the error breakdown splits, so both find it in the cache.
+    pub fn main_image(
+        view: &'a View,
+        label: &'a str,
+        (g, fc, camera): (&'a GBuffer, &'a CpuFrame, &'a Camera),
+        radius: f32,
+        rays: u32,
+    ) -> Self {
+        TraceRequest { view, eye: view.eye, target: view.target, label, g, fc, camera, radius, rays, seed: 1 }
+    }
+}
+
 /// The ground truth of a request, from `cache` when traced before (keyed by everything it
 /// depends on), else traced with a progress bar and stored.
 pub fn ground_truth(
@@ -578,18 +592,7 @@ fn breakdown_scene(
     let inputs = gbuffer.inputs(0, camera, None);
     let fc = frame_at_radius(radius, extent, &inputs)?;
     let label = format!("radius {radius}");
-    let request = TraceRequest {
-        view,
-        eye: view.eye,
-        target: view.target,
-        label: &label,
-        g: &g,
-        fc: &fc,
-        camera: &camera,
-        radius,
-        rays: args.rays,
-        seed: 1,
-    };
+    let request = TraceRequest::main_image(view, &label, (&g, &fc, &camera), radius, args.rays);
     let (truth, _) = ground_truth(&args.cache, &request)?;
     let hits = hit_distances(&args.cache.join("hits"), &request)?;
     breakdown::error_breakdown(
@@ -1035,18 +1038,7 @@ fn evaluate_radius(
     let surface = g.surface_mask(&fc);
     let start = std::time::Instant::now();
     let label = format!("radius {radius}");
-    let request = TraceRequest {
-        view,
-        eye: view.eye,
-        target: view.target,
-        label: &label,
-        g,
-        fc: &fc,
-        camera,
-        radius,
-        rays: args.rays,
-        seed: 1,
-    };
+    let request = TraceRequest::main_image(view, &label, (g, &fc, camera), radius, args.rays);
     let (gt, cached) = ground_truth(&args.cache, &request)?;
     let gt_error = gt.mean_std_error(&surface);
     println!(
