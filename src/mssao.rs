@@ -402,6 +402,8 @@ impl Mssao {
         let extents = level_extents(extent.width, extent.height, levels);
         let levels = levels as usize;
         // Every pass but the last is followed by a barrier: the next pass reads what it wrote.
+        // Its timestamp goes before that barrier: lavapipe, after graphics work, records a
+        // timestamp only at its next flush, and a barrier after it would time the next pass.
         let mut run = |pass: &'static Pass, level: usize, push: LevelPush, last: bool| {
             let dst = vk::Extent2D { width: push.dst_extent[0], height: push.dst_extent[1] };
             let set = slot.set(pass, level, history_read);

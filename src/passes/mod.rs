@@ -3,15 +3,15 @@
 //! A pass declares
 //! - its **shader** (SPIR-V of `glsl/<file name>.comp`) and its workgroup side,
 //! - the **levels it runs at** ([`RunsAt`]), which also names its timings (`downsample 3`,
-//!   `level 2`, `finest`),
+//!   `samples 2`, `level 2`, `finest`),
 //! - its **bindings**, in binding order: the frame constants, the engine inputs it samples, the
 //!   module images it reads and writes (chain and AO of a level relative to the one it runs at,
 //!   history, output),
 //! - its **specialisation**: which of the shared specialisation constants its shader uses.
 //!
 //! `Mssao` derives the rest from these declarations: the pipelines and their set layouts, the
-//! descriptor pool's exact size (one set per level the pass runs at, two where it reads the
-//! history ping-pong), every descriptor write, and the names of the timings.
+//! descriptor pool's exact size (one set per level the pass runs at, two where it binds a
+//! history image of the ping-pong), every descriptor write, and the names of the timings.
 //!
 //! | pass | shader | reads | writes |
 //! |---|---|---|---|
