@@ -40,11 +40,13 @@ void main() {
                 ivec2 q = p + ivec2(ox, oy);
                 bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
                 ivec2 c = clamp(q, ivec2(0), extent - 1);
-                uvec2 gq = imageLoad(chain, c).xy;
+                // The centre's texel is already read (the loops unroll: no test is left).
+                bool centre = ox == 0 && oy == 0;
+                uvec2 gq = centre ? g : imageLoad(chain, c).xy;
                 float dq = uintBitsToFloat(gq.x);
-                float g = float((2 - abs(ox)) * (2 - abs(oy)));
-                float w = (in_level && dq != 0.0) ? g * bilateral_weight(d, n, dq, decode_normal(gq.y)) : 0.0;
-                acc += w * unpack_raw_ao(imageLoad(raw_ao, c).x).x;
+                float gauss = float((2 - abs(ox)) * (2 - abs(oy)));
+                float w = (in_level && dq != 0.0) ? gauss * bilateral_weight(d, n, dq, decode_normal(gq.y)) : 0.0;
+                acc += w * (centre ? raw.x : unpack_raw_ao(imageLoad(raw_ao, c).x).x);
                 wsum += w;
             }
         }
