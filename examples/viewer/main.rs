@@ -253,7 +253,7 @@ impl Running {
         title
     }
 
-    /// "MSSAO 12.3 ms: d1 0.8 d2 0.2 L2 0.4 L1 3.1 finest 7.5", or "HBAO (8 directions x 6
+    /// "MSSAO 12.3 ms: d1 0.8 d2 0.2 S2 0.3 L2 0.2 S1 1.6 L1 1.5 finest 7.5", or "HBAO (8 directions x 6
     /// steps) 9.1 ms: raw 8.2 blur 0.9", from the current method's GPU times.
     fn timing_summary(&self, timings: &AoTimings) -> String {
         match timings {
@@ -332,13 +332,13 @@ impl Running {
     }
 }
 
-/// "MSSAO 12.3 ms: d1 0.8 d2 0.2 L2 0.4 L1 3.1 finest 7.5" from the passes' times.
+/// "MSSAO 12.3 ms: d1 0.8 d2 0.2 S2 0.3 L2 0.2 S1 1.6 L1 1.5 finest 7.5" from the passes' times.
 fn mssao_summary(passes: &[PassTiming]) -> String {
     let total: f64 = passes.iter().map(|p| p.ms).sum();
     let parts: Vec<String> = passes
         .iter()
         .map(|p| {
-            let short = p.name.replace("downsample ", "d").replace("level ", "L");
+            let short = p.name.replace("downsample ", "d").replace("samples ", "S").replace("level ", "L");
             format!("{short} {:.1}", p.ms)
         })
         .collect();
