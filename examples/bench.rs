@@ -33,7 +33,7 @@ struct Args {
     /// Sizes, WxH (or N for N x N), comma separated; each side 1 to 16384.
     #[arg(long, default_value = "1024x1024,1920x1080", value_delimiter = ',')]
     sizes: Vec<String>,
-    /// low, medium, high, or published (the defaults: the paper's parameters).
+    /// low, medium, high, ultra, or published (the defaults: the paper's parameters).
     #[arg(long, default_value = "medium")]
     preset: String,
     /// published or horizon (`Settings::estimator`).
@@ -167,7 +167,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let preset: Option<Preset> = if args.preset == "published" {
         None
     } else {
-        Some(args.preset.parse().map_err(|_| format!("--preset {}: low, medium, high or published", args.preset))?)
+        Some(
+            args.preset
+                .parse()
+                .map_err(|_| format!("--preset {}: low, medium, high, ultra or published", args.preset))?,
+        )
     };
     let estimator: Estimator = args.estimator.parse()?;
     let history_taps: HistoryTaps = args.history_taps.parse()?;

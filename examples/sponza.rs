@@ -28,7 +28,7 @@ struct Args {
     /// Image size WxH (or N for N x N), each side 1 to 16384.
     #[arg(long, default_value = "1024x1024")]
     size: String,
-    /// low, medium or high.
+    /// low, medium, high or ultra.
     #[arg(long, default_value = "medium")]
     preset: String,
     /// Radius of influence in scene units (default: 1/8 of the scene's bounding-box diagonal).

@@ -1,5 +1,5 @@
 //! Everything the caller can tune, validated in one place, with the published parameters as
-//! defaults and three presets.
+//! defaults and four presets.
 
 use crate::error::{Error, Result};
 
@@ -219,20 +219,30 @@ pub enum Preset {
     /// per texel against `r_max` 5's 9); on the Sponzas it removes part of the over-occlusion
     /// (Dabrovic 0.086 with `r_max` 5), on the atrium it costs 0.0013.
     Medium,
-    /// 6 levels, `r_max` 5, 16 finest samples, the whole grid, the horizon estimator: 0.062 /
-    /// 0.139 / 0.070, against the published estimator's 0.062 / 0.140 / 0.084 with the same
-    /// grid (more accurate on all three scenes at 512 and 1024; not interleaved, where the
-    /// horizon estimator is biased low).
+    /// 6 levels, `r_max` 8, interleaved, 16 finest samples, the horizon estimator: 0.064 /
+    /// 0.127 / 0.065 (512x512: 0.072 / 0.131 / 0.069). On this grid the horizon estimator's
+    /// interleaved low bias and its finest disc's high one (docs/estimators.md) largely cancel:
+    /// with the whole grid it is less accurate on all three scenes at 1024 (0.066 / 0.139 /
+    /// 0.068), with `r_max` 5 on the Sponzas.
     High,
+    /// High with 32 finest samples: 0.062 / 0.127 / 0.065 (512x512: 0.066 / 0.125 / 0.065).
+    /// At 1024 the extra samples buy little on the Sponzas (Crytek 0.1271 to 0.1270): the
+    /// finest disc's octant maxima grow with its samples (docs/estimators.md).
+    Ultra,
+}
+
+impl Preset {
+    /// Every preset, cheapest first.
+    pub const ALL: [Preset; 4] = [Preset::Low, Preset::Medium, Preset::High, Preset::Ultra];
 }
 
 impl std::str::FromStr for Preset {
     type Err = crate::Error;
 
-    /// `low`, `medium` or `high`, in any case.
+    /// `low`, `medium`, `high` or `ultra`, in any case.
     fn from_str(name: &str) -> crate::Result<Self> {
-        let table = [("low", Preset::Low), ("medium", Preset::Medium), ("high", Preset::High)];
-        parse_named("preset", name, &table, "low, medium or high")
+        let table = [("low", Preset::Low), ("medium", Preset::Medium), ("high", Preset::High), ("ultra", Preset::Ultra)];
+        parse_named("preset", name, &table, "low, medium, high or ultra")
     }
 }
 
@@ -257,7 +267,8 @@ impl Settings {
         let (levels, r_max, finest_samples, interleave, estimator) = match preset {
             Preset::Low => (5, 5.0, 0, true, Estimator::Published),
             Preset::Medium => (5, 8.0, 4, true, Estimator::Published),
-            Preset::High => (6, 5.0, 16, false, Estimator::Horizon),
+            Preset::High => (6, 8.0, 16, true, Estimator::Horizon),
+            Preset::Ultra => (6, 8.0, 32, true, Estimator::Horizon),
         };
         Self { levels: Levels::Fixed(levels), r_max, finest_samples, interleave, estimator, radius, ..Self::default() }
     }

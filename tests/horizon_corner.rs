@@ -50,7 +50,7 @@ fn corner(w: u32, h: u32, r_max: f32, finest_samples: u32) -> (f32, f32) {
     (sum / n, truth / n)
 }
 
-/// At `r_max` 5 with 16 finest samples and 6 levels (the High preset's grid), at two
+/// At `r_max` 5 with 16 finest samples and 6 levels, the whole grid, at two
 /// resolutions: within 20% of the closed form (measured +18.7% at 128x96 and +19.2% at
 /// 256x192). When an octant with no inner sample is taken to be open below the ring, the ring
 /// there counts what the finer levels already counted: +23.9% and +24.4%. What this does not

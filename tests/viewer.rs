@@ -1,7 +1,7 @@
 //! The viewer example (`examples/viewer/`) as a smoke test: a scripted run under a virtual X
 //! server (`xvfb-run`, installed by `scripts/setup.sh`) with the validation gate on: a camera
 //! path, a window resize, a press of every toggle key (the AO method round all four methods,
-//! each reporting its GPU time), 40 frames, exit 0.
+//! each reporting its GPU time), 44 frames, exit 0.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -32,7 +32,7 @@ fn scripted_run_resizes_toggles_every_key_and_is_clean_under_validation() {
     let run = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1024x768x24"])
         .arg(&viewer)
-        .args(["--validate", "--script", "--frames", "40", "--size", "320x240"])
+        .args(["--validate", "--script", "--frames", "44", "--size", "320x240"])
         .output();
     let output = match run {
         Ok(output) => output,
@@ -51,6 +51,7 @@ fn scripted_run_resizes_toggles_every_key_and_is_clean_under_validation() {
         "key V: AO-only view",
         "key V: lit view",
         "key P: preset High",
+        "key P: preset Ultra",
         "key P: preset Low",
         "key X: estimator Horizon",
         "key X: estimator Published",
@@ -61,7 +62,7 @@ fn scripted_run_resizes_toggles_every_key_and_is_clean_under_validation() {
         "key M: GTAO (3 slices x 2x3 steps)",
         "timing: GTAO (3 slices x 2x3 steps) ",
         "key M: MSSAO",
-        "viewer: 40 frames presented",
+        "viewer: 44 frames presented",
         // The title's per-pass GPU times, read back without waiting.
         "finest",
     ] {

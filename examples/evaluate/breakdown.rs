@@ -124,7 +124,7 @@ impl Acc {
     }
 }
 
-/// Prints the breakdown of the three presets with both estimators as markdown tables.
+/// Prints the breakdown of the presets with both estimators as markdown tables.
 pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error::Error>> {
     let (w, h) = (inp.g.width as usize, inp.g.height as usize);
     let texels = w * h;
@@ -156,7 +156,8 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
     let mut class_rows = Vec::new();
     let mut band_rows = Vec::new();
     for estimator in [Estimator::Published, Estimator::Horizon] {
-        for (name, preset) in [("Low", Preset::Low), ("Medium", Preset::Medium), ("High", Preset::High)] {
+        for preset in Preset::ALL {
+            let name = format!("{preset:?}");
             let mut settings = Settings::preset(preset, inp.radius);
             settings.estimator = estimator;
             settings.temporal_weight = None;

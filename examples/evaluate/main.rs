@@ -299,7 +299,8 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         };
         out.push((format!("levels {levels}, {finest_samples} finest samples"), settings));
     }
-    for (name, preset) in [("Low", Preset::Low), ("Medium", Preset::Medium), ("High", Preset::High)] {
+    for preset in Preset::ALL {
+        let name = format!("{preset:?}");
         let settings = {
             let mut s = Settings::preset(preset, radius);
             s.temporal_weight = None;

@@ -46,7 +46,7 @@ struct Args {
     /// Window size WxH.
     #[arg(long, default_value = "1280x720")]
     size: String,
-    /// Starting preset: low, medium or high.
+    /// Starting preset: low, medium, high or ultra.
     #[arg(long, default_value = "medium")]
     preset: String,
     /// Radius of influence in scene units (default: 1/8 of the scene's bounding-box diagonal).
@@ -63,7 +63,6 @@ struct Args {
     validate: bool,
 }
 
-const PRESETS: [Preset; 3] = [Preset::Low, Preset::Medium, Preset::High];
 /// The AO methods key M cycles through: the module, then the peers at the evaluation's budgets.
 const METHODS: [AoMethod; 4] = [
     AoMethod::Mssao,
@@ -203,8 +202,9 @@ impl Running {
                 println!("key V: {}", if self.mode.ao_only { "AO-only view" } else { "lit view" });
             }
             KeyCode::KeyP => {
-                let next = PRESETS.iter().position(|&p| p == self.preset).map_or(0, |i| (i + 1) % PRESETS.len());
-                self.preset = PRESETS[next];
+                let next =
+                    Preset::ALL.iter().position(|&p| p == self.preset).map_or(0, |i| (i + 1) % Preset::ALL.len());
+                self.preset = Preset::ALL[next];
                 self.estimator = Settings::preset(self.preset, self.radius).estimator;
                 self.renderer.set_settings(self.settings())?;
                 println!(

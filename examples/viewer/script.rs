@@ -6,15 +6,16 @@ use glam::Vec2;
 use winit::keyboard::KeyCode;
 
 /// The toggle keys in the order the script presses them, each with the frames until the next
-/// press: each twice, back to where it started, except the preset, which cycles on through two
+/// press: each twice, back to where it started, except the preset, which cycles on through three
 /// more presets, and the AO method, pressed round all four methods back to MSSAO. Each method
 /// stays for three frames: its first frame's GPU times come back when that frame's slot is
 /// waited for again, two frames later (two frames in flight).
-const TOGGLES: [(KeyCode, u64); 12] = [
+const TOGGLES: [(KeyCode, u64); 13] = [
     (KeyCode::KeyO, 1),
     (KeyCode::KeyO, 1),
     (KeyCode::KeyV, 1),
     (KeyCode::KeyV, 1),
+    (KeyCode::KeyP, 1),
     (KeyCode::KeyP, 1),
     (KeyCode::KeyP, 1),
     (KeyCode::KeyX, 1),
