@@ -157,7 +157,6 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
     let mut band_rows = Vec::new();
     for estimator in [Estimator::Published, Estimator::Horizon] {
         for preset in Preset::ALL {
-            let name = format!("{preset:?}");
             let mut settings = Settings::preset(preset, inp.radius);
             settings.estimator = estimator;
             settings.temporal_weight = None;
@@ -169,7 +168,7 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
                 Levels::Fixed(l) => l,
                 _ => unreachable!("the presets have fixed levels"),
             };
-            let label = format!("{estimator:?} {name}");
+            let label = format!("{estimator:?} {preset:?}");
             if !inp.only.is_empty() && !inp.only.iter().any(|part| label.contains(part.as_str())) {
                 continue;
             }
