@@ -219,8 +219,13 @@ pub enum Preset {
     /// per texel against `r_max` 5's 9); on the Sponzas it removes part of the over-occlusion
     /// (Dabrovic 0.086 with `r_max` 5), on the atrium it costs 0.0013.
     Medium,
-    /// 6 levels, `r_max` 8, interleaved, 16 finest samples, the horizon estimator: 0.064 /
-    /// 0.127 / 0.065 (512x512: 0.072 / 0.131 / 0.069). On this grid the horizon estimator's
+    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 8, interleaved, 16 finest
+    /// samples, the horizon estimator: 0.064 / 0.127 / 0.065 (512x512: 0.072 / 0.131 / 0.069).
+    /// Its levels add their own rings, so a level the radius does not reach adds nothing and one
+    /// it does is never left out: the same RMSE as 6 fixed levels on these views at 512 and
+    /// 1024 (8 and 9 levels dispatched), and the levels follow the projected radius at any
+    /// resolution or radius. (The published estimator re-counts occluders at every extra level,
+    /// so Low and Medium keep 5.) On this grid the horizon estimator's
     /// interleaved low bias and its finest disc's high one (docs/estimators.md) largely cancel:
     /// with the whole grid it is less accurate on all three scenes at 1024 (0.066 / 0.139 /
     /// 0.068), with `r_max` 5 on the Sponzas.
@@ -265,12 +270,12 @@ impl Settings {
     /// The settings of a preset for a scene whose radius of influence is `radius` units.
     pub fn preset(preset: Preset, radius: f32) -> Self {
         let (levels, r_max, finest_samples, interleave, estimator) = match preset {
-            Preset::Low => (5, 5.0, 0, true, Estimator::Published),
-            Preset::Medium => (5, 8.0, 4, true, Estimator::Published),
-            Preset::High => (6, 8.0, 16, true, Estimator::Horizon),
-            Preset::Ultra => (6, 8.0, 32, true, Estimator::Horizon),
+            Preset::Low => (Levels::Fixed(5), 5.0, 0, true, Estimator::Published),
+            Preset::Medium => (Levels::Fixed(5), 8.0, 4, true, Estimator::Published),
+            Preset::High => (Levels::AsNeeded, 8.0, 16, true, Estimator::Horizon),
+            Preset::Ultra => (Levels::AsNeeded, 8.0, 32, true, Estimator::Horizon),
         };
-        Self { levels: Levels::Fixed(levels), r_max, finest_samples, interleave, estimator, radius, ..Self::default() }
+        Self { levels, r_max, finest_samples, interleave, estimator, radius, ..Self::default() }
     }
 
     /// Checks every field against its documented range.

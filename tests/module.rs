@@ -8,7 +8,7 @@ use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::harness::TestEngine;
 use mssao::reference::{self, history_ao, CpuFrame};
-use mssao::{Camera, Error, HistoryTaps, Levels, Mssao, OutputValue, Settings};
+use mssao::{Camera, Error, HistoryTaps, Levels, Mssao, OutputValue, Preset, Settings};
 
 fn occlusion_settings() -> Settings {
     let mut s = Settings::default();
@@ -374,6 +374,54 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     engine.frame(&mut module, 0, camera, None).unwrap();
     assert_eq!(module.levels_dispatched(), levels, "a cut dispatches every level");
     common::finish(engine, module);
+}
+
+/// High and Ultra take their levels from the view: at twice the resolution the same radius
+/// projects to twice the texels and the module dispatches one level more (the CPU twin's count
+/// at both sizes), more than a fixed count of 6 would allow, and the output is the CPU
+/// reference's with every level the extent allows.
+#[test]
+fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_resolution() {
+    let (_, prims, eye, target) = scene::named_scenes().remove(4); // height field with sky
+    let mut dispatched = Vec::new();
+    for (w, h) in [(96, 64), (192, 128)] {
+        let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
+        let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+        let horizon_preset = |preset| {
+            let mut s = Settings::preset(preset, 2.0);
+            s.temporal_weight = None;
+            s.output = OutputValue::Occlusion;
+            s
+        };
+        let mut module = engine.module(horizon_preset(Preset::High)).unwrap();
+        for preset in [Preset::High, Preset::Ultra] {
+            module.set_settings(horizon_preset(preset)).unwrap();
+            let levels = module.levels().count;
+            assert_eq!(
+                levels,
+                mssao::settings::max_levels(w, h),
+                "{preset:?} at {w}x{h}: every level the extent allows"
+            );
+            engine.frame(&mut module, 0, camera, None).unwrap();
+            engine.frame(&mut module, 0, camera, Some(camera)).unwrap();
+            let fc = engine.constants(&module, camera).unwrap();
+            let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
+            assert_eq!(
+                module.levels_dispatched(),
+                reference::levels_to_dispatch(&fc, &cpu.chain),
+                "{preset:?} at {w}x{h}"
+            );
+            let out = engine.read_output(&module).unwrap();
+            let d = out.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            assert!(d < 2e-3, "{preset:?} at {w}x{h}: GPU and CPU reference differ by {d}");
+            dispatched.push(module.levels_dispatched());
+        }
+        common::finish(engine, module);
+    }
+    eprintln!("levels dispatched (High, Ultra at 96x64, then at 192x128): {dispatched:?}");
+    assert_eq!(dispatched[2], dispatched[0] + 1, "High: twice the resolution, one level more");
+    assert_eq!(dispatched[3], dispatched[1] + 1, "Ultra: twice the resolution, one level more");
+    assert!(dispatched[2] > 6, "the radius should reach more levels than a fixed 6: {dispatched:?}");
 }
 
 /// The rotations of any run of consecutive frames spread over the circle (the three-gap

@@ -166,7 +166,15 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
             }
             let levels = match settings.levels {
                 Levels::Fixed(l) => l,
-                _ => unreachable!("the presets have fixed levels"),
+                // The levels the module dispatches on this view (from a still camera's second frame).
+                _ => {
+                    let allowed = settings.choose_levels(inp.extent.width, inp.extent.height).count;
+                    let mut chain = vec![mssao::reference::downsample_first(&base_fc, inp.g)];
+                    while chain.len() + 1 < allowed as usize {
+                        chain.push(mssao::reference::downsample(&base_fc, chain.last().unwrap()));
+                    }
+                    mssao::reference::levels_to_dispatch(&base_fc, &chain)
+                }
             };
             let label = format!("{estimator:?} {preset:?}");
             if !inp.only.is_empty() && !inp.only.iter().any(|part| label.contains(part.as_str())) {
