@@ -203,7 +203,8 @@ impl Default for Settings {
 /// estimator, chosen from the measured Pareto front of `examples/evaluate` on the built-in
 /// atrium, Crytek and Dabrovic Sponza at 512x512 and 1024x1024 (lavapipe; docs/evaluation.md
 /// has the tables). Each step is more accurate than the one below it on all three scenes at
-/// both sizes. RMSE below is against ray-traced ground truth at 1024x1024 (atrium / Crytek /
+/// both sizes; at 1920x1080 only on the atrium (on the Sponzas Medium ties or trails Low and
+/// Ultra trails High). RMSE below is against ray-traced ground truth at 1024x1024 (atrium / Crytek /
 /// Dabrovic), single frames; the published parameters give 0.063 / 0.140 / 0.085.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
