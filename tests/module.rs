@@ -413,7 +413,7 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
             );
             let out = engine.read_output(&module).unwrap();
             let d = out.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-            assert!(d < 2e-3, "{preset:?} at {w}x{h}: GPU and CPU reference differ by {d}");
+            assert!(d <= 1e-3, "{preset:?} at {w}x{h}: GPU and CPU reference differ by {d}");
             dispatched.push(module.levels_dispatched());
         }
         common::finish(engine, module);
