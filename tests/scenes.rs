@@ -335,12 +335,17 @@ fn the_raster_pass_writes_the_depth_and_normals_the_cpu_expects() {
     common::assert_clean(h);
 }
 
+/// This profile's build of the example `name` (examples are built with the tests).
+fn example(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let example = exe.parent().unwrap().parent().unwrap().join("examples").join(name);
+    assert!(example.exists(), "{} not built", example.display());
+    example
+}
+
 #[test]
 fn the_example_runs_end_to_end_under_the_validation_gate() {
-    // Examples are built with the tests; find this profile's `examples/sponza`.
-    let exe = std::env::current_exe().unwrap();
-    let example = exe.parent().unwrap().parent().unwrap().join("examples").join("sponza");
-    assert!(example.exists(), "{} not built", example.display());
+    let example = example("sponza");
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("example-out");
     let _ = std::fs::remove_dir_all(&out);
     let status = std::process::Command::new(&example)
@@ -362,7 +367,6 @@ fn the_example_runs_end_to_end_under_the_validation_gate() {
 
 #[test]
 fn the_examples_refuse_bad_options_with_an_error_line_and_status_1() {
-    let examples = std::env::current_exe().unwrap().parent().unwrap().parent().unwrap().join("examples");
     let cases: [(&str, &[&str], &str); 8] = [
         ("sponza", &["--size", "0x0"], "--size 0x0"),
         ("sponza", &["--size", "100000x100000"], "--size 100000x100000"),
@@ -373,32 +377,37 @@ fn the_examples_refuse_bad_options_with_an_error_line_and_status_1() {
         ("bench", &["--history-taps", "sideways"], "nearest or bilinear"),
         ("evaluate", &["--rays", "0"], "--rays must be at least 1"),
     ];
-    for (example, args, expected) in cases {
-        let out = std::process::Command::new(examples.join(example)).args(args).output().unwrap();
+    for (name, args, expected) in cases {
+        let out = std::process::Command::new(example(name)).args(args).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{example} {args:?}: {stderr}");
-        assert!(stderr.starts_with("error: ") && stderr.contains(expected), "{example} {args:?}: {stderr}");
-        assert!(!stderr.contains("panicked") && !stderr.contains(" { "), "{example} {args:?}: {stderr}");
+        assert_eq!(out.status.code(), Some(1), "{name} {args:?}: {stderr}");
+        assert!(stderr.starts_with("error: ") && stderr.contains(expected), "{name} {args:?}: {stderr}");
+        assert!(!stderr.contains("panicked") && !stderr.contains(" { "), "{name} {args:?}: {stderr}");
     }
 }
 
-#[test]
-fn the_evaluation_quick_mode_writes_a_complete_report_of_finite_figures() {
-    let exe = std::env::current_exe().unwrap();
-    let example = exe.parent().unwrap().parent().unwrap().join("examples").join("evaluate");
-    assert!(example.exists(), "{} not built", example.display());
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("evaluate-quick");
+/// Runs the evaluate example with `args` in a fresh directory `name` (its report and its own
+/// ground-truth cache there) and returns the report it wrote, and the directory.
+fn evaluate_report(name: &str, args: &[&str]) -> (serde_json::Value, PathBuf) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
     let report_path = dir.join("report.json");
-    let status = std::process::Command::new(&example)
-        .args(["--quick", "--json"])
+    let status = std::process::Command::new(example("evaluate"))
+        .args(args)
+        .arg("--json")
         .arg(&report_path)
         .arg("--cache")
         .arg(dir.join("cache"))
         .status()
         .unwrap();
-    assert!(status.success(), "evaluate --quick failed: {status}");
-    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
+    assert!(status.success(), "evaluate {args:?} failed: {status}");
+    (serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap(), dir)
+}
+
+#[test]
+fn the_evaluation_quick_mode_writes_a_complete_report_of_finite_figures() {
+    let (report, dir) = evaluate_report("evaluate-quick", &["--quick"]);
     let finite = |v: &serde_json::Value, what: &str| {
         let x = v.as_f64().unwrap_or_else(|| panic!("{what} missing: {v}"));
         assert!(x.is_finite(), "{what} = {x}");
@@ -421,8 +430,11 @@ fn the_evaluation_quick_mode_writes_a_complete_report_of_finite_figures() {
         assert!((-1.0..=1.0).contains(&ssim), "SSIM {ssim}");
     }
     // A second run finds the ground truth in the cache.
-    let status =
-        std::process::Command::new(&example).args(["--quick", "--cache"]).arg(dir.join("cache")).status().unwrap();
+    let status = std::process::Command::new(example("evaluate"))
+        .args(["--quick", "--cache"])
+        .arg(dir.join("cache"))
+        .status()
+        .unwrap();
     assert!(status.success());
     let cached_files =
         std::fs::read_dir(dir.join("cache")).unwrap().filter(|e| e.as_ref().unwrap().path().is_file()).count();
@@ -443,22 +455,7 @@ fn the_evaluation_quick_mode_writes_a_complete_report_of_finite_figures() {
 
 #[test]
 fn the_thin_geometry_study_reports_the_module_and_the_peers_near_thin_geometry() {
-    let exe = std::env::current_exe().unwrap();
-    let example = exe.parent().unwrap().parent().unwrap().join("examples").join("evaluate");
-    assert!(example.exists(), "{} not built", example.display());
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("evaluate-thin");
-    let _ = std::fs::remove_dir_all(&dir);
-    let report_path = dir.join("thin.json");
-    std::fs::create_dir_all(&dir).unwrap();
-    let status = std::process::Command::new(&example)
-        .args(["--thin", "--quick", "--json"])
-        .arg(&report_path)
-        .arg("--cache")
-        .arg(dir.join("cache"))
-        .status()
-        .unwrap();
-    assert!(status.success(), "evaluate --thin --quick failed: {status}");
-    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
+    let (report, _) = evaluate_report("evaluate-thin", &["--thin", "--quick"]);
     let temporal = &report["temporal"];
     let sets = temporal["thin"].as_array().expect("the thin sets");
     assert_eq!(sets.len(), 2, "the mask and the thin geometry alone");
