@@ -13,7 +13,7 @@ use clap::Parser;
 use glam::Vec3;
 use mssao::harness::floor::FloorPass;
 use mssao::harness::{synthetic, Harness, HarnessOptions, TestEngine};
-use mssao::reference::{self, ChainLevel, CpuFrame, GBuffer};
+use mssao::reference::{self, CpuFrame, GBuffer};
 use mssao::{Estimator, HistoryTaps, Preset, Settings};
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -108,13 +108,8 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
         required += f64::from(reference::ao_poisson(fc, gbuffer, &depth, p, d, n)[1]);
     }
     walked += pixels * f64::from(settings.finest_samples);
-    let mut level = None::<ChainLevel>;
     let mut used_levels = 1;
-    for _ in 1..levels {
-        let next = match &level {
-            None => reference::downsample_first(fc, gbuffer),
-            Some(finer) => reference::downsample(fc, finer),
-        };
+    for next in reference::downsample_chain(fc, gbuffer, levels) {
         let mut level_walked = 0.0f64;
         let mut reaches = false;
         for y in 0..next.height as i32 {
@@ -142,7 +137,6 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
         }
         walked += level_walked;
         used_levels += u32::from(reaches);
-        level = Some(next);
     }
     (required / pixels, walked / pixels, used_levels)
 }

@@ -169,10 +169,7 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
                 // The levels the module dispatches on this view (from a still camera's second frame).
                 _ => {
                     let allowed = settings.choose_levels(inp.extent.width, inp.extent.height).count;
-                    let mut chain = vec![mssao::reference::downsample_first(&base_fc, inp.g)];
-                    while chain.len() + 1 < allowed as usize {
-                        chain.push(mssao::reference::downsample(&base_fc, chain.last().unwrap()));
-                    }
+                    let chain = mssao::reference::downsample_chain(&base_fc, inp.g, allowed);
                     mssao::reference::levels_to_dispatch(&base_fc, &chain)
                 }
             };

@@ -17,6 +17,20 @@ pub fn downsample(fc: &CpuFrame, src: &ChainLevel) -> ChainLevel {
     })
 }
 
+/// Coarse levels 1 to `levels - 1` (index i holds level i + 1, as `FrameResult::chain` does),
+/// each downsampled from the one before.
+pub fn downsample_chain(fc: &CpuFrame, g: &GBuffer, levels: u32) -> Vec<ChainLevel> {
+    let mut chain: Vec<ChainLevel> = Vec::new();
+    for _ in 1..levels {
+        let next = match chain.last() {
+            None => downsample_first(fc, g),
+            Some(finer) => downsample(fc, finer),
+        };
+        chain.push(next);
+    }
+    chain
+}
+
 fn downsample_with(
     fc: &CpuFrame,
     src_w: u32,
