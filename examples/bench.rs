@@ -105,9 +105,16 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
     let mut required = 0.0f64;
     let mut walked = 0.0f64;
     for (p, _, d, n) in gbuffer.surface_texels(fc) {
-        required += f64::from(reference::ao_poisson(fc, gbuffer, &depth, p, d, n)[1]);
+        required += f64::from(reference::ao_finest(fc, gbuffer, &depth, p, d, n)[1]);
     }
-    walked += pixels * f64::from(settings.finest_samples);
+    // The horizon estimator's lines walk whole lines of equal steps.
+    let lines = fc.variant.finest_directions();
+    let finest = if fc.variant.estimator == mssao::Estimator::Horizon {
+        lines * (settings.finest_samples / lines)
+    } else {
+        settings.finest_samples
+    };
+    walked += pixels * f64::from(finest);
     let mut used_levels = 1;
     for next in reference::downsample_chain(fc, gbuffer, levels) {
         let mut level_walked = 0.0f64;

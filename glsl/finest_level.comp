@@ -1,5 +1,5 @@
 #version 460
-// Finest-level pass (full resolution): per-level AO with the Poisson disk, the bilateral
+// Finest-level pass (full resolution): per-level AO (the Poisson disk or the horizon lines), the bilateral
 // upsample of level 1 and the final combine, then temporal
 // reprojection; writes the output image and this frame's history. Samples read the engine's
 // depth and the coarser level straight from the images: no workgroup memory and no barrier
@@ -43,7 +43,7 @@ void main() {
     if (d != 0.0) {
         vec3 pos = eye_position(p, 1u, d);
         vec3 n = level_normal(p, d);
-        vec2 ao = ao_poisson(p, extent, d, n);
+        vec2 ao = ao_finest(p, extent, d, n);
         vec3 coarser = pc.coarser == 1u ? upsample_coarser(p, d, n) : vec3(0.0);
         vec3 c = combine(coarser, ao.x, ao.y);
         occlusion = temporal_blend(pos, final_occlusion(c), extent);

@@ -5,6 +5,7 @@
 // level, or on the pixel itself, is masked out of the sum and the count; a sky sample counts
 // but adds nothing. CPU twin: src/reference/ao.rs.
 #include "poisson.glsl"
+#include "directions.glsl"
 
 // The horizon estimator. In the receiver's tangent frame a direction has azimuth phi and
 // elevation alpha above the tangent plane, so cos(theta) = sin(alpha) and
@@ -218,4 +219,51 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
         ao_sample(q, q == p ? 0.0 : 1.0, 1.0, extent, ray, pos, n, sum, count, h);
     }
     return level_result(sum, count, h);
+}
+
+// The horizon estimator at the finest level: FINEST_DIRECTIONS lines from the pixel (from
+// DIRECTIONS, rotated by this frame's angle with the temporal filter), each walked in
+// FINEST_STEPS steps at (j + 1/2) / FINEST_STEPS of the projected radius, nearest first, so
+// that along each the samples add HBAO's rho(t) (u - h) over the running horizon h exactly (see
+// Horizon above). The mean over the lines is the disc's AO: no octant takes a maximum over
+// azimuths, so more steps or more lines only refine the integral (docs/estimators.md). A line
+// counts once a step of it lands in the image; a sky step opens nothing and raises nothing.
+// Returns (AO, steps taken).
+vec2 ao_lines(ivec2 p, ivec2 extent, float d, vec3 n) {
+    if (d == 0.0) return vec2(0.0);
+    vec4 ray = ray_coefficients(1u);
+    vec3 pos = eye_position_at(p, ray, d);
+    float r = projected_radius(d, 1u);
+    vec2 centre = vec2(p) + 0.5;
+    vec2 c = frame.sample_rotation;
+    float inv_radius2 = 1.0 / (frame.radius * frame.radius);
+    float occlusion = 0.0, lines = 0.0, count = 0.0;
+    [[unroll]] for (int i = 0; i < FINEST_DIRECTIONS; ++i) {
+        vec2 o = DIRECTIONS[i * (DIRECTIONS_MAX / FINEST_DIRECTIONS)];
+        vec2 dir = TEMPORAL ? vec2(c.x * o.x - c.y * o.y, c.y * o.x + c.x * o.y) : o;
+        float horizon = 0.0, line = 0.0, seen = 0.0;
+        [[unroll]] for (int j = 0; j < FINEST_STEPS; ++j) {
+            ivec2 q = ivec2(floor(centre + dir * (r * (float(j) + 0.5) / float(FINEST_STEPS))));
+            bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent)) && q != p;
+            float dq = in_level ? level_depth(q) : 0.0;
+            vec3 v = eye_position_at(q, ray, dq != 0.0 ? dq : -pos.z) - pos;
+            float dist2 = max(dot(v, v), 1e-30);
+            float elevation = max(0.0, dot(n, v));
+            float rho = falloff(dist2, inv_radius2);
+            float u = (dq != 0.0 && rho > 0.0) ? elevation * elevation / dist2 : 0.0;
+            line += rho * max(0.0, u - horizon);
+            horizon = max(horizon, u);
+            seen = in_level ? 1.0 : seen;
+            count += in_level ? 1.0 : 0.0;
+        }
+        occlusion += line * seen;
+        lines += seen;
+    }
+    return vec2(lines > 0.0 ? occlusion / lines : 0.0, count);
+}
+
+// AO of the pixel p at the finest level: the published estimator's Poisson disk, or the
+// horizon estimator's lines.
+vec2 ao_finest(ivec2 p, ivec2 extent, float d, vec3 n) {
+    return ESTIMATOR == ESTIMATOR_HORIZON ? ao_lines(p, extent, d, n) : ao_poisson(p, extent, d, n);
 }

@@ -8,7 +8,7 @@ use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::harness::TestEngine;
 use mssao::reference::{self, history_ao, CpuFrame};
-use mssao::{Camera, Error, HistoryTaps, Levels, Mssao, OutputValue, Preset, Settings};
+use mssao::{Camera, Error, Estimator, HistoryTaps, Levels, Mssao, OutputValue, Preset, Settings};
 
 fn occlusion_settings() -> Settings {
     let mut s = Settings::default();
@@ -94,7 +94,7 @@ fn the_combine_is_at_least_every_levels_upsampled_maximum() {
     let depth: Vec<f32> = engine.gbuffer.depth.iter().map(|&z| fc.constants.eye_depth(z)).collect();
     for (p, i, d, n) in engine.gbuffer.surface_texels(&fc) {
         let up = reference::upsample_coarser(&fc, level1, &cpu.level_ao[0], p, d, n);
-        let own = reference::ao_poisson(&fc, &engine.gbuffer, &depth, p, d, n)[0];
+        let own = reference::ao_finest(&fc, &engine.gbuffer, &depth, p, d, n)[0];
         let max = up[0].max(own);
         assert!(out[i] + 1e-3 >= max, "texel {p:?}: AO {} below the max over levels {max}", out[i]);
     }
@@ -308,13 +308,16 @@ fn cpu_frame_after(settings: &Settings, camera: Camera, previous: Camera, size: 
 
 #[test]
 fn rotated_samples_follow_the_reference_frame_by_frame_and_differ_between_frames() {
-    // Without interleaving only the finest disk's rotation changes the samples.
-    for interleave in [false, true] {
-        rotated_samples_follow_the_reference(interleave);
+    // Without interleaving only the finest level's rotation (the Poisson disk's, or the
+    // horizon estimator's lines) changes the samples.
+    for (interleave, estimator) in
+        [(false, Estimator::Published), (true, Estimator::Published), (false, Estimator::Horizon)]
+    {
+        rotated_samples_follow_the_reference(interleave, estimator);
     }
 }
 
-fn rotated_samples_follow_the_reference(interleave: bool) {
+fn rotated_samples_follow_the_reference(interleave: bool, estimator: Estimator) {
     let (w, h) = (64, 48);
     let prims = scene::named_scenes().remove(3).1; // sphere on plane
     let settings = {
@@ -322,6 +325,7 @@ fn rotated_samples_follow_the_reference(interleave: bool) {
         s.output = OutputValue::Occlusion;
         s.rotate_samples = true;
         s.interleave = interleave;
+        s.estimator = estimator;
         s
     };
     let camera = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), w as f32 / h as f32, 0.1, 100.0);
@@ -333,7 +337,10 @@ fn rotated_samples_follow_the_reference(interleave: bool) {
     for (frame, pair) in singles.windows(2).enumerate() {
         let occluded = pair[0].iter().zip(&pair[1]).filter(|(a, _)| **a > 0.05);
         let (n, changed) = occluded.fold((0, 0), |(n, c), (a, b)| (n + 1, c + usize::from((a - b).abs() > 2e-3)));
-        eprintln!("interleave {interleave}, frames {frame}, {}: {changed} of {n} occluded texels changed", frame + 1);
+        eprintln!(
+            "{estimator:?}, interleave {interleave}, frames {frame}, {}: {changed} of {n} occluded texels changed",
+            frame + 1
+        );
         assert!(changed * 2 > n, "frames {frame} and {}: {changed} of {n} occluded texels changed", frame + 1);
     }
     common::finish(engine, module);
@@ -685,11 +692,11 @@ fn both_estimators_follow_the_definition_on_a_plane_a_corner_and_a_step() {
         // every sample in the receiver's tangent plane has n . v = 0; measured 3e-4, from the
         // coarse levels' averaged depths). Published: the corner within 30% (measured mean
         // |error| 23%, bias +13%: each neighbour on the wall counts at its full cosine), the
-        // step within 35% (25%, +11%). Horizon: the corner within 35% (+19%: each octant takes
-        // the highest horizon of its samples, while the wall's varies across the octant), the
-        // step within 25% (bias -3%, mean |error| 14%).
+        // step within 35% (25%, +11%). Horizon: the corner within 15% (mean |error| 8%, bias
+        // +6%; the octant maxima it had over a Poisson disk measured +19%), the step within 25%
+        // (17%, bias -15%: its 4 finest lines miss part of the face's azimuths).
         for (i, (estimator, corner, step)) in
-            [("published", 0.30, 0.35), ("horizon", 0.35, 0.25)].into_iter().enumerate()
+            [("published", 0.30, 0.35), ("horizon", 0.15, 0.25)].into_iter().enumerate()
         {
             let (_, error, bias, mean_truth, _) = report[i];
             let bound = match *name {
@@ -704,6 +711,51 @@ fn both_estimators_follow_the_definition_on_a_plane_a_corner_and_a_step() {
         }
     }
     common::assert_no_messages(engine.finish());
+}
+
+/// The horizon estimator's finest lines integrate the definition along each line, so more
+/// samples only refine it: on the inner corner with one level and the radius within `r_max`
+/// (the finest pass covers all of it), the floor's mean relative |error| against the closed
+/// form falls from 4 to 16 to 64 samples (measured 66%, 26%, 18%), and is below 30% at 16.
+/// Octant maxima over 16 of the Poisson disk's samples (the estimator before the lines)
+/// measured 40% there. On the CPU reference, which the GPU matches (tests/passes.rs).
+#[test]
+fn more_finest_samples_bring_the_horizon_estimator_closer_to_the_corner_closed_form() {
+    let (w, h) = (160, 120);
+    let d_max = 0.3;
+    let camera = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.0, 0.5), w as f32 / h as f32, 0.1, 100.0);
+    let g = scene::raycast(&floor_and_wall(), &camera, w, h, 1.0);
+    let to_world = camera.view.inverse();
+    let floor_normal = glam::Mat3::from_mat4(camera.view) * Vec3::Y;
+    let mut report = Vec::new();
+    for finest_samples in [4, 16, 64] {
+        let mut s = occlusion_settings();
+        (s.estimator, s.levels, s.r_max, s.radius, s.finest_samples) =
+            (Estimator::Horizon, Levels::Fixed(1), 8.0, d_max, finest_samples);
+        let fc = scene::cpu_frame(&s, camera, w, h, false).unwrap();
+        let ao = reference::run_frame(&fc, &g, 1, &[]).output;
+        let (mut error, mut bias, mut count, mut widest) = (0.0, 0.0, 0, 0.0f32);
+        for (p, i, d, n) in g.surface_texels(&fc) {
+            let world = to_world.transform_point3(fc.constants.eye_position(p, 1, d));
+            let margin = 10;
+            let inside = p[0] >= margin && p[1] >= margin && p[0] < w as i32 - margin && p[1] < h as i32 - margin;
+            if n.dot(floor_normal) < 0.99 || world.y.abs() > 1e-3 || !inside || !(0.0..d_max).contains(&world.z) {
+                continue;
+            }
+            widest = widest.max(reference::projected_radius(&fc, d, 1));
+            let want = corner_closed_form(world.z / d_max);
+            error += (ao[i] - want).abs() / want.max(1e-3);
+            bias += ao[i] - want;
+            count += 1;
+        }
+        assert!(count > 300 && widest < 8.0, "{count} texels scored, projected radius up to {widest}");
+        report.push((finest_samples, error / count as f32, bias / count as f32));
+    }
+    eprintln!("(finest samples, mean relative |error|, bias) {report:?}");
+    for pair in report.windows(2) {
+        assert!(pair[1].1 < pair[0].1, "more samples added error: {report:?}");
+    }
+    assert!(report[1].1 < 0.3, "16 samples: {report:?}");
 }
 
 /// Each pass's least GPU time over `frames` frames (the machine's other load only adds time),

@@ -243,11 +243,14 @@ fn the_horizon_estimator_matches_the_cpu_reference_with_given_and_reconstructed_
     };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, horizon);
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, horizon);
-    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, {
-        let mut s = horizon;
-        s.finest_samples = 8;
-        s
-    });
+    // The finest lines: 2 of 4 steps, 8 of 8 (the most), and 18 samples as 4 lines of 4 steps.
+    for finest_samples in [8, 64, 18] {
+        compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, {
+            let mut s = horizon;
+            s.finest_samples = finest_samples;
+            s
+        });
+    }
     // Inner discs of one and of twelve offsets, and the rows' disc bounds at other radii.
     for r_max in [3.0, 8.0] {
         compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, {

@@ -54,6 +54,10 @@ struct Args {
     /// March steps per ray of the height-field reference (0: no reference, no error split).
     #[arg(long, default_value_t = 16)]
     height_field_steps: u32,
+    /// The height-field reference's solid behind every visible surface, in units of d_max (an
+    /// object occludes a ray that passes within this behind its front); above 0.
+    #[arg(long, default_value_t = 1.0)]
+    height_field_thickness: f32,
     /// Image size: N (square) or WxH, each side 1 to 16384.
     #[arg(long, default_value = "1024")]
     size: String,
@@ -317,6 +321,8 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         out.push((format!("{label}, preset {name}"), {
             let mut s = settings;
             s.estimator = other;
+            // The Poisson disk holds 32 samples (Ultra's 64 are the horizon estimator's lines).
+            s.finest_samples = s.finest_samples.min(32);
             s
         }));
     }
@@ -453,6 +459,8 @@ struct RadiusRun {
     texels: usize,
     /// The height-field reference against the ray-traced truth: what the screen cannot show.
     screen_limit: Option<ErrorMetrics>,
+    /// The height-field reference's thickness, in units of d_max.
+    thickness_over_radius: f32,
 }
 
 /// Everything measured on one scene.
@@ -465,10 +473,6 @@ struct SceneStudy {
     precision: Vec<(&'static str, ErrorMetrics)>,
     temporal: Option<temporal::TemporalReport>,
 }
-
-/// Solid behind every visible surface in the height-field reference, in units of d_max: an
-/// object occludes a ray that passes within d_max behind its front, as far as rays reach.
-const THICKNESS_OVER_RADIUS: f32 = 1.0;
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = Args::parse();
@@ -485,6 +489,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     if args.frames == 0 {
         return Err("--frames must be at least 1: the timings are medians over them".into());
+    }
+    if !(args.height_field_thickness.is_finite() && args.height_field_thickness > 0.0) {
+        return Err(format!("--height-field-thickness must be above 0, not {}", args.height_field_thickness).into());
     }
     let scales: Vec<f32> = args
         .radius_scales
@@ -750,7 +757,7 @@ fn run_json(run: &RadiusRun) -> serde_json::Value {
         "radius_scale": run.scale, "radius": run.radius, "floor_ms": run.floor_ms,
         "ground_truth": { "rays": run.gt_rays, "mean_std_error": run.gt_error, "texels": run.texels },
         "screen_limit": run.screen_limit.as_ref().map(metrics_json),
-        "height_field_thickness_over_radius": THICKNESS_OVER_RADIUS,
+        "height_field_thickness_over_radius": run.thickness_over_radius,
         "entries": run.entries.iter().map(|e| json!({
             "method": e.method, "config": e.config, "ms": e.ms,
             "passes": e.passes.iter().map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
@@ -1050,7 +1057,7 @@ fn evaluate_radius(
     );
     let compare = |ao: &[f32], truth: &[f32]| metrics::compare(ao, truth, &surface, w as usize, h as usize);
     let height_field = if args.height_field_steps > 0 {
-        let thickness = THICKNESS_OVER_RADIUS * radius;
+        let thickness = args.height_field_thickness * radius;
         let reference =
             height_field_reference(&args.cache.join("height-field"), &request, thickness, args.height_field_steps)?;
         Some(reference)
@@ -1060,8 +1067,8 @@ fn evaluate_radius(
     let screen_limit = height_field.as_ref().map(|r| compare(&r.ao, &gt.ao));
     if let Some(limit) = &screen_limit {
         println!(
-            "height-field reference (thickness {THICKNESS_OVER_RADIUS} d_max) against the ground truth: RMSE {:.4}, bias {:+.4}",
-            limit.rmse, limit.bias
+            "height-field reference (thickness {} d_max) against the ground truth: RMSE {:.4}, bias {:+.4}",
+            args.height_field_thickness, limit.rmse, limit.bias
         );
     }
     let images = args.images.as_ref().map(|dir| dir.join(format!("r{radius}")));
@@ -1195,6 +1202,7 @@ fn evaluate_radius(
         gt_error,
         texels,
         screen_limit,
+        thickness_over_radius: args.height_field_thickness,
     };
     Ok((run, gt))
 }

@@ -1,4 +1,4 @@
-//! The finest-level pass (`glsl/finest_level.comp`): Poisson AO at full resolution, upsample of
+//! The finest-level pass (`glsl/finest_level.comp`): AO at full resolution, upsample of
 //! level 1, final combine and temporal reprojection; writes the output and the history.
 
 use super::Binding::{Engine, FrameConstants, Reads, Writes};
@@ -30,6 +30,7 @@ pub static PASS: Pass = Pass {
         Constant::Estimator,
         Constant::DepthPower,
         Constant::NormalPower,
+        Constant::FinestDirections,
     ],
     timing: "finest",
 };

@@ -206,6 +206,9 @@ pub enum Constant {
     DepthPower = 7,
     /// `NORMAL_POWER`: t_n when both bilateral exponents are integers, else -1.
     NormalPower = 8,
+    /// `FINEST_DIRECTIONS`: the horizon estimator's lines at the finest level
+    /// ([`ShaderVariant::finest_directions`]).
+    FinestDirections = 9,
 }
 
 /// How the shaders decode the engine's normals (`NORMAL_ENCODING`).
@@ -234,7 +237,7 @@ impl NormalEncoding {
 /// reference reads the same values (`reference::CpuFrame`), not a copy in the uniform block.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ShaderVariant {
-    /// Poisson samples at the finest level ([`Settings::finest_samples`]).
+    /// Samples at the finest level ([`Settings::finest_samples`]).
     pub finest_samples: u32,
     /// How the engine's normals are decoded.
     pub normal_encoding: NormalEncoding,
@@ -258,6 +261,14 @@ fn bilateral_powers(settings: &Settings) -> Option<[u32; 2]> {
 }
 
 impl ShaderVariant {
+    /// How many lines the horizon estimator's finest samples form (each of
+    /// `finest_samples / finest_directions` steps): the largest of 1, 2, 4 and 8 whose square
+    /// is at most the sample count, so that lines and steps grow together (16: 4 x 4, 32:
+    /// 4 x 8, 64: 8 x 8); 1 with no samples.
+    pub fn finest_directions(&self) -> u32 {
+        [8, 4, 2].into_iter().find(|d| d * d <= self.finest_samples).unwrap_or(1)
+    }
+
     /// The variant for `settings` and the engine's normal format.
     pub fn new(settings: &Settings, normal_format: Option<vk::Format>) -> Self {
         Self {
@@ -312,6 +323,7 @@ impl Pass {
             Constant::Temporal => u32::from(variant.temporal),
             Constant::Estimator => variant.estimator as u32,
             Constant::FirstLevel => u32::from(self.runs_at == RunsAt::FirstCoarseLevel),
+            Constant::FinestDirections => variant.finest_directions(),
         }
     }
 

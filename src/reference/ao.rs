@@ -6,19 +6,29 @@ use super::{decode_normal, ChainLevel, GBuffer};
 use glam::{Vec2, Vec3};
 use std::sync::OnceLock;
 
+/// The `vec2(x, y)` rows of a GLSL table.
+fn vec2_table(source: &str) -> Vec<Vec2> {
+    source
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("vec2(")?.split(')').next().map(str::to_owned))
+        .map(|pair| {
+            let v: Vec<f32> = pair.split(',').map(|s| s.trim().parse().expect("a number in a vec2 table")).collect();
+            Vec2::new(v[0], v[1])
+        })
+        .collect()
+}
+
 /// The finest level's Poisson disk, parsed from `glsl/poisson.glsl` (the single source).
 pub fn poisson_disk() -> &'static [Vec2] {
     static DISK: OnceLock<Vec<Vec2>> = OnceLock::new();
-    DISK.get_or_init(|| {
-        include_str!("../../glsl/poisson.glsl")
-            .lines()
-            .filter_map(|l| l.trim().strip_prefix("vec2(")?.split(')').next().map(str::to_owned))
-            .map(|pair| {
-                let v: Vec<f32> = pair.split(',').map(|s| s.trim().parse().expect("poisson number")).collect();
-                Vec2::new(v[0], v[1])
-            })
-            .collect()
-    })
+    DISK.get_or_init(|| vec2_table(include_str!("../../glsl/poisson.glsl")))
+}
+
+/// The horizon estimator's finest-level directions, parsed from `glsl/directions.glsl` (the
+/// single source).
+pub fn line_directions() -> &'static [Vec2] {
+    static DIRECTIONS: OnceLock<Vec<Vec2>> = OnceLock::new();
+    DIRECTIONS.get_or_init(|| vec2_table(include_str!("../../glsl/directions.glsl")))
 }
 
 /// The falloff rho(d) = max(0, 1 - d^2 / d_max^2) at squared distance `dist2`, as a product
@@ -245,9 +255,66 @@ fn largest_odd_offset(radius: f32) -> i32 {
     o - (1 - (o & 1))
 }
 
+/// (AO, sample count) at a full-resolution texel of `gbuffer` (twin of `ao_finest`): the
+/// published estimator's Poisson disk or the horizon estimator's lines. `depth` holds the eye
+/// depths of the whole image.
+pub fn ao_finest(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
+    if horizon(fc) {
+        ao_lines(fc, gbuffer, depth, p, d, n)
+    } else {
+        ao_poisson(fc, gbuffer, depth, p, d, n)
+    }
+}
+
+/// The horizon estimator's lines (twin of `ao_lines`): per line, nearest first, rho(t) (u - h)
+/// over the running horizon h; the mean over the lines a step of which lands in the image.
+fn ao_lines(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
+    if d == 0.0 {
+        return [0.0; 2];
+    }
+    let (w, h) = (gbuffer.width as i32, gbuffer.height as i32);
+    let pos = fc.constants.eye_position(p, 1, d);
+    let r = projected_radius(fc, d, 1);
+    let lines = fc.variant.finest_directions();
+    let steps = fc.variant.finest_samples / lines;
+    let [c, s] = fc.constants.sample_rotation;
+    let all = line_directions();
+    let (mut occlusion, mut seen_lines, mut count) = (0.0, 0.0, 0.0);
+    for i in 0..lines as usize {
+        let o = all[i * (all.len() / lines as usize)];
+        let dir = if fc.variant.temporal { Vec2::new(c * o.x - s * o.y, s * o.x + c * o.y) } else { o };
+        let (mut horizon, mut line, mut seen) = (0.0f32, 0.0, false);
+        for j in 0..steps {
+            let t = r * (j as f32 + 0.5) / steps as f32;
+            let q = [(p[0] as f32 + 0.5 + dir.x * t).floor() as i32, (p[1] as f32 + 0.5 + dir.y * t).floor() as i32];
+            if q == p || q[0] < 0 || q[1] < 0 || q[0] >= w || q[1] >= h {
+                continue;
+            }
+            seen = true;
+            count += 1.0;
+            let dq = depth[(q[1] * w + q[0]) as usize];
+            if dq == 0.0 {
+                continue;
+            }
+            let v = fc.constants.eye_position(q, 1, dq) - pos;
+            let dist2 = v.dot(v).max(1e-30);
+            let rho = falloff(fc, dist2);
+            let elevation = n.dot(v).max(0.0);
+            let u = if rho > 0.0 { elevation * elevation / dist2 } else { 0.0 };
+            line += rho * (u - horizon).max(0.0);
+            horizon = horizon.max(u);
+        }
+        if seen {
+            occlusion += line;
+            seen_lines += 1.0;
+        }
+    }
+    [if seen_lines > 0.0 { occlusion / seen_lines } else { 0.0 }, count]
+}
+
 /// (AO, sample count) at a full-resolution texel of `gbuffer`: the Poisson disk scaled by the
-/// radius. `depth` holds the eye depths of the whole image.
-pub fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
+/// radius.
+fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
     if d == 0.0 {
         return [0.0; 2];
     }

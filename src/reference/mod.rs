@@ -13,7 +13,7 @@ mod encoding;
 mod temporal;
 mod upsample;
 
-pub use ao::{ao_grid, ao_poisson, blur, grid_offsets, grid_parity, poisson_disk, projected_radius, ring_inner_radius};
+pub use ao::{ao_finest, ao_grid, blur, grid_offsets, grid_parity, poisson_disk, projected_radius, ring_inner_radius};
 pub use downsample::{downsample, downsample_chain, downsample_first};
 pub use encoding::{decode_normal, encode_normal, f16_round, f16_to_f32, f32_to_f16, safe_normal};
 pub use temporal::{history_ao, history_depth, pack_history, temporal_blend};
@@ -324,7 +324,7 @@ pub fn finest_level(
             let mut occlusion = 0.0;
             if d != 0.0 {
                 let pos = fc.constants.eye_position(p, 1, d);
-                let [ao, count] = ao_poisson(fc, gbuffer, &depth, p, d, n);
+                let [ao, count] = ao_finest(fc, gbuffer, &depth, p, d, n);
                 let up = coarser.map_or([0.0; 3], |(c, v)| upsample_coarser(fc, c, v, p, d, n));
                 let combined = combine(fc, up, ao, count);
                 occlusion = temporal_blend(fc, pos, final_occlusion(fc, combined), w, h, history);
