@@ -55,8 +55,8 @@ layout(constant_id = 6) const bool INTERLEAVE = false; // 2x2 interleaved coarse
 // instead of exp2 and log2, which llvmpipe evaluates as long polynomials.
 layout(constant_id = 7) const int DEPTH_POWER = -1;
 layout(constant_id = 8) const int NORMAL_POWER = -1;
-// The horizon estimator's finest lines: 1, 2, 4 or 8 of them, FINEST_SAMPLES / FINEST_DIRECTIONS
-// steps each (ShaderVariant::finest_directions).
+// The horizon estimator's finest lines: 1, 2, 4, 8 or 16 of them, FINEST_SAMPLES /
+// FINEST_DIRECTIONS steps each (ShaderVariant::finest_directions).
 layout(constant_id = 9) const int FINEST_DIRECTIONS = 4;
 const int FINEST_STEPS = FINEST_SAMPLES / FINEST_DIRECTIONS;
 

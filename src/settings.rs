@@ -140,9 +140,9 @@ pub struct Settings {
     pub normal_offset: f32,
     /// Samples at the finest level (published: 16). The published estimator takes the first
     /// ones of a Poisson disk, 0 to 32; the horizon estimator walks them as lines from the
-    /// pixel, nearest first (1, 2, 4 or 8 lines: the most whose square is at most the count;
-    /// 16: 4 lines of 4 steps, 64: 8 of 8), 0 to 64. The finest pass costs about in
-    /// proportion. With 0 the full-resolution level only upsamples the coarser levels (at
+    /// pixel, nearest first, 0 to 128 (1, 2, 4, 8 or 16 lines, at least half as many steps
+    /// each as there are lines: 16 samples are 4 lines of 4 steps, 64 8 of 8, 128 16 of 8).
+    /// The finest pass costs about in proportion. With 0 the full-resolution level only upsamples the coarser levels (at
     /// least 2 of them), leaving contact occlusion within a texel of level 1 to level 1.
     pub finest_samples: u32,
     /// 3x3 bilateral blur of each coarse level's AO.
@@ -276,7 +276,7 @@ impl Settings {
             Preset::Low => (Levels::Fixed(5), 5.0, 0, true, Estimator::Published),
             Preset::Medium => (Levels::Fixed(5), 8.0, 4, true, Estimator::Published),
             Preset::High => (Levels::AsNeeded, 8.0, 16, true, Estimator::Horizon),
-            Preset::Ultra => (Levels::AsNeeded, 8.0, 64, true, Estimator::Horizon),
+            Preset::Ultra => (Levels::AsNeeded, 8.0, 128, true, Estimator::Horizon),
         };
         Self { levels, r_max, finest_samples, interleave, estimator, radius, ..Self::default() }
     }
@@ -303,12 +303,12 @@ impl Settings {
         check("radius", self.radius, self.radius > 0.0, "a finite radius > 0 scene units")?;
         check("r_max", self.r_max, (1.0..=8.0).contains(&self.r_max), "1 to 8 texels")?;
         check("depth_threshold", self.depth_threshold, self.depth_threshold >= 0.0, ">= 0")?;
-        let most = if self.estimator == Estimator::Horizon { 64 } else { 32 };
+        let most = if self.estimator == Estimator::Horizon { 128 } else { 32 };
         if self.finest_samples > most || (self.finest_samples == 0 && self.levels == Levels::Fixed(1)) {
             return Err(Error::InvalidSetting {
                 name: "finest_samples",
                 value: self.finest_samples.to_string(),
-                expected: "0 to 32 (published estimator) or 64 (horizon), and at least 1 with a single level",
+                expected: "0 to 32 (published estimator) or 128 (horizon), and at least 1 with a single level",
             });
         }
         if self.interleave && !self.blur {

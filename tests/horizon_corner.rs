@@ -50,17 +50,16 @@ fn corner(w: u32, h: u32, r_max: f32, finest_samples: u32) -> (f32, f32) {
     (sum / n, truth / n)
 }
 
-/// At `r_max` 5 with 16 finest samples and 6 levels, the whole grid, at two
-/// resolutions: within 20% of the closed form (measured +18.7% at 128x96 and +19.2% at
+/// At `r_max` 5 with 16 finest samples (4 lines of 4 steps) and 6 levels, the whole grid, at
+/// two resolutions: within 15% of the closed form (measured +5.6% at 128x96 and +12.2% at
 /// 256x192). When an octant with no inner sample is taken to be open below the ring, the ring
-/// there counts what the finer levels already counted: +23.9% and +24.4%. What this does not
-/// hold: the split still moves with the sample count and the cap (4 finest samples -6%, 32
-/// +22%; `r_max` 8 +15% at 128x96, +41% at 256x192: docs/estimators.md).
+/// there counts what the finer levels already counted: +10.8% and +17.4%. (With octant maxima
+/// at the finest level, before d8a90d3: +18.7% and +19.2%, the mutation +23.9% and +24.4%.)
 #[test]
 fn a_corner_at_r_max_5_counts_no_octant_the_finer_levels_counted() {
     for (w, h) in [(128, 96), (256, 192)] {
         let (ao, truth) = corner(w, h, 5.0, 16);
         eprintln!("{w}x{h}: horizon {ao:.4}, closed form {truth:.4}, ratio {:.3}", ao / truth);
-        assert!((ao / truth - 1.0).abs() < 0.20, "{w}x{h}: horizon {ao} against the closed form {truth}");
+        assert!((ao / truth - 1.0).abs() < 0.15, "{w}x{h}: horizon {ao} against the closed form {truth}");
     }
 }

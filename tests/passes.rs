@@ -243,8 +243,8 @@ fn the_horizon_estimator_matches_the_cpu_reference_with_given_and_reconstructed_
     };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, horizon);
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, false, horizon);
-    // The finest lines: 2 of 4 steps, 8 of 8 (the most), and 18 samples as 4 lines of 4 steps.
-    for finest_samples in [8, 64, 18] {
+    // The finest lines: 4 of 2 steps, 16 of 8 (the most), and 18 samples as 4 lines of 4 steps.
+    for finest_samples in [8, 128, 18] {
         compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, {
             let mut s = horizon;
             s.finest_samples = finest_samples;

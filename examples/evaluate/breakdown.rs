@@ -160,7 +160,7 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
             let mut settings = Settings::preset(preset, inp.radius);
             settings.estimator = estimator;
             if estimator == Estimator::Published {
-                // The Poisson disk holds 32 samples (Ultra's 64 are the horizon estimator's lines).
+                // The Poisson disk holds 32 samples (Ultra's 128 are the horizon estimator's lines).
                 settings.finest_samples = settings.finest_samples.min(32);
             }
             settings.temporal_weight = None;

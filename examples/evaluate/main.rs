@@ -321,7 +321,7 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         out.push((format!("{label}, preset {name}"), {
             let mut s = settings;
             s.estimator = other;
-            // The Poisson disk holds 32 samples (Ultra's 64 are the horizon estimator's lines).
+            // The Poisson disk holds 32 samples (Ultra's 128 are the horizon estimator's lines).
             s.finest_samples = s.finest_samples.min(32);
             s
         }));

@@ -262,11 +262,11 @@ fn bilateral_powers(settings: &Settings) -> Option<[u32; 2]> {
 
 impl ShaderVariant {
     /// How many lines the horizon estimator's finest samples form (each of
-    /// `finest_samples / finest_directions` steps): the largest of 1, 2, 4 and 8 whose square
-    /// is at most the sample count, so that lines and steps grow together (16: 4 x 4, 32:
-    /// 4 x 8, 64: 8 x 8); 1 with no samples.
+    /// `finest_samples / finest_directions` steps): the most of 1, 2, 4, 8 and 16 that leaves
+    /// each line at least half as many steps as there are lines, so that lines and steps grow
+    /// together (16: 4 x 4, 64: 8 x 8, 128: 16 x 8); 1 with fewer than 2 samples.
     pub fn finest_directions(&self) -> u32 {
-        [8, 4, 2].into_iter().find(|d| d * d <= self.finest_samples).unwrap_or(1)
+        [16, 8, 4, 2].into_iter().find(|d| d * d <= 2 * self.finest_samples).unwrap_or(1)
     }
 
     /// The variant for `settings` and the engine's normal format.
