@@ -205,8 +205,7 @@ impl Default for Settings {
 /// estimator, chosen from the measured Pareto front of `examples/evaluate` on the built-in
 /// atrium, Crytek and Dabrovic Sponza at 512x512 and 1024x1024 (lavapipe; docs/evaluation.md
 /// has the tables). Each step is more accurate than the one below it on all three scenes at
-/// both sizes; at 1920x1080 only on the atrium (on the Sponzas Medium ties or trails Low and
-/// Ultra trails High). RMSE below is against ray-traced ground truth at 1024x1024 (atrium / Crytek /
+/// both sizes. RMSE below is against ray-traced ground truth at 1024x1024 (atrium / Crytek /
 /// Dabrovic), single frames; the published parameters give 0.063 / 0.140 / 0.085.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -222,20 +221,18 @@ pub enum Preset {
     /// per texel against `r_max` 5's 9); on the Sponzas it removes part of the over-occlusion
     /// (Dabrovic 0.086 with `r_max` 5), on the atrium it costs 0.0013.
     Medium,
-    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 8, interleaved, 16 finest
-    /// samples, the horizon estimator: 0.064 / 0.127 / 0.065 (512x512: 0.072 / 0.131 / 0.069).
-    /// Its levels add their own rings, so a level the radius does not reach adds nothing and one
-    /// it does is never left out: the same RMSE as 6 fixed levels on these views at 512 and
-    /// 1024 (8 and 9 levels dispatched), and the levels follow the projected radius at any
-    /// resolution or radius. (The published estimator re-counts occluders at every extra level,
-    /// so Low and Medium keep 5.) On this grid the horizon estimator's
-    /// interleaved low bias and its finest disc's high one (docs/estimators.md) largely cancel:
-    /// with the whole grid it is less accurate on all three scenes at 1024 (0.066 / 0.139 /
-    /// 0.068), with `r_max` 5 on the Sponzas.
+    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 8, interleaved, the horizon
+    /// estimator with 16 finest samples (4 lines of 4 steps): 0.062 / 0.127 / 0.061 (512x512:
+    /// 0.065 / 0.131 / 0.061). Its levels add their own rings, so a level the radius does not
+    /// reach adds nothing and one it does is never left out: the same RMSE as 6 fixed levels on
+    /// these views at 512 and 1024 (8 and 9 levels dispatched), and the levels follow the
+    /// projected radius at any resolution or radius. (The published estimator re-counts
+    /// occluders at every extra level, so Low and Medium keep 5.) The grid's choice and the
+    /// finest lines: docs/estimators.md.
     High,
-    /// High with 32 finest samples: 0.062 / 0.127 / 0.065 (512x512: 0.066 / 0.125 / 0.065).
-    /// At 1024 the extra samples buy little on the Sponzas (Crytek 0.1271 to 0.1270): the
-    /// finest disc's octant maxima grow with its samples (docs/estimators.md).
+    /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.126 / 0.059 (512x512:
+    /// 0.061 / 0.128 / 0.058). Along its lines more samples only refine the integral; on Crytek
+    /// HBAO with 16 directions of 8 steps stays ahead (0.114).
     Ultra,
 }
 
