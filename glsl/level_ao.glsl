@@ -200,6 +200,13 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     return INTERLEAVE ? vec2(result.x, 4.0 * result.y) : result;
 }
 
+// A finest-level offset o turned by this frame's angle (with the temporal filter, which then
+// averages other samples every frame).
+vec2 frame_rotated(vec2 o) {
+    vec2 c = frame.sample_rotation;
+    return TEMPORAL ? vec2(c.x * o.x - c.y * o.y, c.y * o.x + c.x * o.y) : o;
+}
+
 // AO of the pixel p at the finest level: the first FINEST_SAMPLES points of the Poisson disk,
 // rotated by this frame's angle (with the temporal filter) and scaled by the projected radius,
 // each offset rounded to the texel it lands in.
@@ -211,11 +218,8 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
     vec2 centre = vec2(p) + 0.5;
     float sum = 0.0, count = 0.0;
     Horizon h = horizon_start(n);
-    vec2 c = frame.sample_rotation;
     [[unroll]] for (int k = 0; k < min(FINEST_SAMPLES, POISSON_MAX); ++k) {
-        vec2 o = TEMPORAL ? vec2(c.x * POISSON[k].x - c.y * POISSON[k].y, c.y * POISSON[k].x + c.x * POISSON[k].y)
-                          : POISSON[k];
-        ivec2 q = ivec2(floor(centre + o * r));
+        ivec2 q = ivec2(floor(centre + frame_rotated(POISSON[k]) * r));
         ao_sample(q, q == p ? 0.0 : 1.0, 1.0, extent, ray, pos, n, sum, count, h);
     }
     return level_result(sum, count, h);
@@ -226,7 +230,8 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
 // FINEST_STEPS steps at (j + 1/2) / FINEST_STEPS of the projected radius, nearest first, so
 // that along each the samples add HBAO's rho(t) (u - h) over the running horizon h exactly (see
 // Horizon above). The mean over the lines is the disc's AO: no octant takes a maximum over
-// azimuths, so more steps or more lines only refine the integral (docs/estimators.md). A line
+// azimuths, so more steps only refine the integral along a line and more lines the mean over
+// azimuths (docs/estimators.md). A line
 // counts once a step of it lands in the image; a sky step opens nothing and raises nothing.
 // Returns (AO, steps taken).
 vec2 ao_lines(ivec2 p, ivec2 extent, float d, vec3 n) {
@@ -235,12 +240,10 @@ vec2 ao_lines(ivec2 p, ivec2 extent, float d, vec3 n) {
     vec3 pos = eye_position_at(p, ray, d);
     float r = projected_radius(d, 1u);
     vec2 centre = vec2(p) + 0.5;
-    vec2 c = frame.sample_rotation;
     float inv_radius2 = 1.0 / (frame.radius * frame.radius);
     float occlusion = 0.0, lines = 0.0, count = 0.0;
     [[unroll]] for (int i = 0; i < FINEST_DIRECTIONS; ++i) {
-        vec2 o = DIRECTIONS[i * (DIRECTIONS_MAX / FINEST_DIRECTIONS)];
-        vec2 dir = TEMPORAL ? vec2(c.x * o.x - c.y * o.y, c.y * o.x + c.x * o.y) : o;
+        vec2 dir = frame_rotated(DIRECTIONS[i * (DIRECTIONS_MAX / FINEST_DIRECTIONS)]);
         float horizon = 0.0, line = 0.0, seen = 0.0;
         [[unroll]] for (int j = 0; j < FINEST_STEPS; ++j) {
             ivec2 q = ivec2(floor(centre + dir * (r * (float(j) + 0.5) / float(FINEST_STEPS))));

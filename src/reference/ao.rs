@@ -266,6 +266,22 @@ pub fn ao_finest(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d
     }
 }
 
+/// A finest-level offset turned by this frame's angle with the temporal filter (twin of
+/// `frame_rotated`).
+fn frame_rotated(fc: &CpuFrame, o: Vec2) -> Vec2 {
+    let [c, s] = fc.constants.sample_rotation;
+    if fc.variant.temporal {
+        Vec2::new(c * o.x - s * o.y, s * o.x + c * o.y)
+    } else {
+        o
+    }
+}
+
+/// The texel a finest-level offset `o` (in texels) from the centre of `p` lands in.
+fn landing(p: [i32; 2], o: Vec2) -> [i32; 2] {
+    [(p[0] as f32 + 0.5 + o.x).floor() as i32, (p[1] as f32 + 0.5 + o.y).floor() as i32]
+}
+
 /// The horizon estimator's lines (twin of `ao_lines`): per line, nearest first, rho(t) (u - h)
 /// over the running horizon h; the mean over the lines a step of which lands in the image.
 fn ao_lines(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
@@ -277,16 +293,14 @@ fn ao_lines(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f32
     let r = projected_radius(fc, d, 1);
     let lines = fc.variant.finest_directions();
     let steps = fc.variant.finest_samples / lines;
-    let [c, s] = fc.constants.sample_rotation;
     let all = line_directions();
     let (mut occlusion, mut seen_lines, mut count) = (0.0, 0.0, 0.0);
     for i in 0..lines as usize {
-        let o = all[i * (all.len() / lines as usize)];
-        let dir = if fc.variant.temporal { Vec2::new(c * o.x - s * o.y, s * o.x + c * o.y) } else { o };
+        let dir = frame_rotated(fc, all[i * (all.len() / lines as usize)]);
         let (mut horizon, mut line, mut seen) = (0.0f32, 0.0, false);
         for j in 0..steps {
             let t = r * (j as f32 + 0.5) / steps as f32;
-            let q = [(p[0] as f32 + 0.5 + dir.x * t).floor() as i32, (p[1] as f32 + 0.5 + dir.y * t).floor() as i32];
+            let q = landing(p, dir * t);
             if q == p || q[0] < 0 || q[1] < 0 || q[0] >= w || q[1] >= h {
                 continue;
             }
@@ -329,12 +343,10 @@ fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f
     };
     let r = projected_radius(fc, d, 1);
     let disk = &poisson_disk()[..fc.variant.finest_samples as usize];
-    let [c, s] = fc.constants.sample_rotation;
     let mut acc = [0.0; 2];
     let mut h = Horizon::new(n);
     for k in disk {
-        let offset = if fc.variant.temporal { Vec2::new(c * k.x - s * k.y, s * k.x + c * k.y) } else { *k };
-        let q = [(p[0] as f32 + 0.5 + offset.x * r).floor() as i32, (p[1] as f32 + 0.5 + offset.y * r).floor() as i32];
+        let q = landing(p, frame_rotated(fc, *k) * r);
         if q != p {
             samples.add(q, true, &mut acc, &mut h);
         }
