@@ -287,6 +287,46 @@ fn every_input_format_matches_the_cpu_reference() {
 /// densest packing has spacing sqrt(2 pi / (sqrt 3 n)) and the thinnest covering a radius of
 /// sqrt(2 pi / (3 sqrt 3 n)); a Poisson disk reaches at least half that spacing and covers
 /// within twice that radius.
+/// The horizon estimator's finest lines: every count of them the pass takes from the table is
+/// evenly spaced over the turn (and up to 8 of them none lies along a row, a column or a
+/// diagonal, where texel rounding would repeat samples), and every sample count splits into
+/// the most lines that leave each line at least half as many steps as there are lines.
+#[test]
+fn the_finest_lines_are_evenly_spaced_and_grow_with_their_steps() {
+    let table = reference::line_directions();
+    assert_eq!(table.len(), 16);
+    for lines in [1usize, 2, 4, 8, 16] {
+        let taken: Vec<glam::Vec2> = (0..lines).map(|i| table[i * (table.len() / lines)]).collect();
+        for (i, d) in taken.iter().enumerate() {
+            assert!((d.length() - 1.0).abs() < 1e-6, "{lines} lines: direction {i} is not a unit vector");
+            let next = taken[(i + 1) % lines];
+            let turn = d.perp_dot(next).atan2(d.dot(next)).rem_euclid(std::f32::consts::TAU);
+            let even = std::f32::consts::TAU / lines as f32;
+            assert!((turn - even).abs() < 1e-5 || lines == 1, "{lines} lines: {turn} between {i} and the next");
+            let along_grid = d.x.abs() < 1e-6 || d.y.abs() < 1e-6 || (d.x.abs() - d.y.abs()).abs() < 1e-6;
+            assert!(lines == 16 || !along_grid, "{lines} lines: direction {i} {d} lies along the grid");
+        }
+    }
+    let settings = |finest_samples| {
+        let mut s = mssao::Settings::default();
+        (s.estimator, s.finest_samples) = (mssao::Estimator::Horizon, finest_samples);
+        s
+    };
+    for samples in 0..=128u32 {
+        let lines = mssao::passes::ShaderVariant::new(&settings(samples), None).finest_directions();
+        let steps = samples / lines;
+        assert!([1, 2, 4, 8, 16].contains(&lines), "{samples} samples: {lines} lines");
+        assert!(samples < 2 || 2 * steps >= lines, "{samples} samples: {lines} lines of {steps} steps");
+        // The most such lines: twice as many would leave each fewer than half as many steps.
+        let more = 2 * lines;
+        assert!(lines == 16 || 2 * (samples / more) < more, "{samples} samples: {more} lines would do");
+    }
+    for (samples, want) in [(4, (2, 2)), (16, (4, 4)), (64, (8, 8)), (128, (16, 8))] {
+        let lines = mssao::passes::ShaderVariant::new(&settings(samples), None).finest_directions();
+        assert_eq!((lines, samples / lines), want, "{samples} samples");
+    }
+}
+
 #[test]
 fn the_poisson_table_is_in_the_unit_disk_and_every_prefix_is_well_spread() {
     let disk = reference::poisson_disk();

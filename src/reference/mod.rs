@@ -13,7 +13,10 @@ mod encoding;
 mod temporal;
 mod upsample;
 
-pub use ao::{ao_finest, ao_grid, blur, grid_offsets, grid_parity, poisson_disk, projected_radius, ring_inner_radius};
+pub use ao::{
+    ao_finest, ao_grid, blur, grid_offsets, grid_parity, line_directions, poisson_disk, projected_radius,
+    ring_inner_radius,
+};
 pub use downsample::{downsample, downsample_chain, downsample_first};
 pub use encoding::{decode_normal, encode_normal, f16_round, f16_to_f32, f32_to_f16, safe_normal};
 pub use temporal::{history_ao, history_depth, pack_history, temporal_blend};
