@@ -231,9 +231,8 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
 // that along each the samples add HBAO's rho(t) (u - h) over the running horizon h exactly (see
 // Horizon above). The mean over the lines is the disc's AO: no octant takes a maximum over
 // azimuths, so more steps only refine the integral along a line and more lines the mean over
-// azimuths (docs/estimators.md). A line
-// counts once a step of it lands in the image; a sky step opens nothing and raises nothing.
-// Returns (AO, steps taken).
+// azimuths (docs/estimators.md). A line counts once a step of it lands in the image; a sky
+// step opens nothing and raises nothing. Returns (AO, steps taken).
 vec2 ao_lines(ivec2 p, ivec2 extent, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
     vec4 ray = ray_coefficients(1u);
