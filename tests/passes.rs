@@ -281,12 +281,6 @@ fn every_input_format_matches_the_cpu_reference() {
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R8G8B8A8_SNORM, true, settings());
 }
 
-/// The Poisson table from first principles, not against the reference (which parses the same
-/// table): every point inside the unit disk, and every prefix the shader may take (1 to 32
-/// samples) spread like a Poisson disk of that many points. For n points in the unit disk the
-/// densest packing has spacing sqrt(2 pi / (sqrt 3 n)) and the thinnest covering a radius of
-/// sqrt(2 pi / (3 sqrt 3 n)); a Poisson disk reaches at least half that spacing and covers
-/// within twice that radius.
 /// The horizon estimator's finest lines: every count of them the pass takes from the table is
 /// evenly spaced over the turn (and up to 8 of them none lies along a row, a column or a
 /// diagonal, where texel rounding would repeat samples), and every sample count splits into
@@ -327,6 +321,12 @@ fn the_finest_lines_are_evenly_spaced_and_grow_with_their_steps() {
     }
 }
 
+/// The Poisson table from first principles, not against the reference (which parses the same
+/// table): every point inside the unit disk, and every prefix the shader may take (1 to 32
+/// samples) spread like a Poisson disk of that many points. For n points in the unit disk the
+/// densest packing has spacing sqrt(2 pi / (sqrt 3 n)) and the thinnest covering a radius of
+/// sqrt(2 pi / (3 sqrt 3 n)); a Poisson disk reaches at least half that spacing and covers
+/// within twice that radius.
 #[test]
 fn the_poisson_table_is_in_the_unit_disk_and_every_prefix_is_well_spread() {
     let disk = reference::poisson_disk();
