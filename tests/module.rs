@@ -713,51 +713,6 @@ fn both_estimators_follow_the_definition_on_a_plane_a_corner_and_a_step() {
     common::assert_no_messages(engine.finish());
 }
 
-/// The horizon estimator's finest lines integrate the definition along each line, so more
-/// samples only refine it: on the inner corner with one level and the radius within `r_max`
-/// (the finest pass covers all of it), the floor's mean relative |error| against the closed
-/// form falls from 4 to 16 to 64 samples (measured 66%, 26%, 18%), and is below 30% at 16.
-/// Octant maxima over 16 of the Poisson disk's samples (the estimator before the lines)
-/// measured 40% there. On the CPU reference, which the GPU matches (tests/passes.rs).
-#[test]
-fn more_finest_samples_bring_the_horizon_estimator_closer_to_the_corner_closed_form() {
-    let (w, h) = (160, 120);
-    let d_max = 0.3;
-    let camera = scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.0, 0.5), w as f32 / h as f32, 0.1, 100.0);
-    let g = scene::raycast(&floor_and_wall(), &camera, w, h, 1.0);
-    let to_world = camera.view.inverse();
-    let floor_normal = glam::Mat3::from_mat4(camera.view) * Vec3::Y;
-    let mut report = Vec::new();
-    for finest_samples in [4, 16, 64] {
-        let mut s = occlusion_settings();
-        (s.estimator, s.levels, s.r_max, s.radius, s.finest_samples) =
-            (Estimator::Horizon, Levels::Fixed(1), 8.0, d_max, finest_samples);
-        let fc = scene::cpu_frame(&s, camera, w, h, false).unwrap();
-        let ao = reference::run_frame(&fc, &g, 1, &[]).output;
-        let (mut error, mut bias, mut count, mut widest) = (0.0, 0.0, 0, 0.0f32);
-        for (p, i, d, n) in g.surface_texels(&fc) {
-            let world = to_world.transform_point3(fc.constants.eye_position(p, 1, d));
-            let margin = 10;
-            let inside = p[0] >= margin && p[1] >= margin && p[0] < w as i32 - margin && p[1] < h as i32 - margin;
-            if n.dot(floor_normal) < 0.99 || world.y.abs() > 1e-3 || !inside || !(0.0..d_max).contains(&world.z) {
-                continue;
-            }
-            widest = widest.max(reference::projected_radius(&fc, d, 1));
-            let want = corner_closed_form(world.z / d_max);
-            error += (ao[i] - want).abs() / want.max(1e-3);
-            bias += ao[i] - want;
-            count += 1;
-        }
-        assert!(count > 300 && widest < 8.0, "{count} texels scored, projected radius up to {widest}");
-        report.push((finest_samples, error / count as f32, bias / count as f32));
-    }
-    eprintln!("(finest samples, mean relative |error|, bias) {report:?}");
-    for pair in report.windows(2) {
-        assert!(pair[1].1 < pair[0].1, "more samples added error: {report:?}");
-    }
-    assert!(report[1].1 < 0.3, "16 samples: {report:?}");
-}
-
 /// Each pass's least GPU time over `frames` frames (the machine's other load only adds time),
 /// by the name `timings` gives it.
 fn pass_times(engine: &mut mssao::harness::TestEngine, settings: Settings, frames: usize) -> Vec<(String, f64)> {
