@@ -157,12 +157,7 @@ pub fn error_breakdown(tag: &str, inp: &Inputs) -> Result<(), Box<dyn std::error
     let mut band_rows = Vec::new();
     for estimator in [Estimator::Published, Estimator::Horizon] {
         for preset in Preset::ALL {
-            let mut settings = Settings::preset(preset, inp.radius);
-            settings.estimator = estimator;
-            if estimator == Estimator::Published {
-                // The Poisson disk holds 32 samples (Ultra's 128 are the horizon estimator's lines).
-                settings.finest_samples = settings.finest_samples.min(32);
-            }
+            let mut settings = super::with_estimator(Settings::preset(preset, inp.radius), estimator);
             settings.temporal_weight = None;
             settings.output = OutputValue::Occlusion;
             if let Some(n) = inp.finest_samples {

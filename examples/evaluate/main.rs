@@ -245,6 +245,16 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// `settings` with `estimator`: the published estimator's Poisson disk holds 32 samples, so more
+/// (Ultra's 128, the horizon estimator's lines) become 32.
+pub fn with_estimator(mut settings: Settings, estimator: Estimator) -> Settings {
+    settings.estimator = estimator;
+    if estimator == Estimator::Published {
+        settings.finest_samples = settings.finest_samples.min(32);
+    }
+    settings
+}
+
 /// The MSSAO sweep: (label, settings) at the scene's radius.
 fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     let base = {
@@ -318,13 +328,7 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             Estimator::Published => (Estimator::Horizon, "Horizon"),
             _ => (Estimator::Published, "Published"),
         };
-        out.push((format!("{label}, preset {name}"), {
-            let mut s = settings;
-            s.estimator = other;
-            // The Poisson disk holds 32 samples (Ultra's 128 are the horizon estimator's lines).
-            s.finest_samples = s.finest_samples.min(32);
-            s
-        }));
+        out.push((format!("{label}, preset {name}"), with_estimator(settings, other)));
     }
     // Interleaved sampling of the coarse grid (Settings::interleave), and cheaper finest disks.
     let interleaved = {
