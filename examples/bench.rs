@@ -108,9 +108,8 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
         required += f64::from(reference::ao_finest(fc, gbuffer, &depth, p, d, n)[1]);
     }
     // The horizon estimator's lines walk whole lines of equal steps.
-    let lines = fc.variant.finest_directions();
     let finest = if fc.variant.estimator == mssao::Estimator::Horizon {
-        lines * (settings.finest_samples / lines)
+        fc.variant.finest_directions() * fc.variant.finest_steps()
     } else {
         settings.finest_samples
     };

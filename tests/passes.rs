@@ -306,18 +306,22 @@ fn the_finest_lines_are_evenly_spaced_and_grow_with_their_steps() {
         (s.estimator, s.finest_samples) = (mssao::Estimator::Horizon, finest_samples);
         s
     };
+    let lines_and_steps = |samples| {
+        let variant = mssao::passes::ShaderVariant::new(&settings(samples), None);
+        (variant.finest_directions(), variant.finest_steps())
+    };
     for samples in 0..=128u32 {
-        let lines = mssao::passes::ShaderVariant::new(&settings(samples), None).finest_directions();
-        let steps = samples / lines;
+        let (lines, steps) = lines_and_steps(samples);
         assert!([1, 2, 4, 8, 16].contains(&lines), "{samples} samples: {lines} lines");
+        // Whole lines of equal steps, leaving fewer samples unused than there are lines.
+        assert!(lines * steps <= samples && samples - lines * steps < lines, "{samples}: {lines} x {steps}");
         assert!(samples < 2 || 2 * steps >= lines, "{samples} samples: {lines} lines of {steps} steps");
         // The most such lines: twice as many would leave each fewer than half as many steps.
         let more = 2 * lines;
         assert!(lines == 16 || 2 * (samples / more) < more, "{samples} samples: {more} lines would do");
     }
     for (samples, want) in [(4, (2, 2)), (16, (4, 4)), (64, (8, 8)), (128, (16, 8))] {
-        let lines = mssao::passes::ShaderVariant::new(&settings(samples), None).finest_directions();
-        assert_eq!((lines, samples / lines), want, "{samples} samples");
+        assert_eq!(lines_and_steps(samples), want, "{samples} samples");
     }
 }
 

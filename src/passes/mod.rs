@@ -269,6 +269,11 @@ impl ShaderVariant {
         [16, 8, 4, 2].into_iter().find(|d| d * d <= 2 * self.finest_samples).unwrap_or(1)
     }
 
+    /// Steps on each of the horizon estimator's finest lines (`FINEST_STEPS`).
+    pub fn finest_steps(&self) -> u32 {
+        self.finest_samples / self.finest_directions()
+    }
+
     /// The variant for `settings` and the engine's normal format.
     pub fn new(settings: &Settings, normal_format: Option<vk::Format>) -> Self {
         Self {

@@ -292,7 +292,7 @@ fn ao_lines(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f32
     let pos = fc.constants.eye_position(p, 1, d);
     let r = projected_radius(fc, d, 1);
     let lines = fc.variant.finest_directions();
-    let steps = fc.variant.finest_samples / lines;
+    let steps = fc.variant.finest_steps();
     let all = line_directions();
     let (mut occlusion, mut seen_lines, mut count) = (0.0, 0.0, 0.0);
     for i in 0..lines as usize {
