@@ -1,7 +1,7 @@
 #version 460
-// Finest-level pass (full resolution): per-level AO (the Poisson disk or the horizon lines), the bilateral
-// upsample of level 1 and the final combine, then temporal
-// reprojection; writes the output image and this frame's history. Samples read the engine's
+// Finest-level pass (full resolution): per-level AO (the Poisson disk or the horizon lines),
+// the bilateral upsample of level 1 and the final combine, then temporal reprojection; writes
+// the output image and this frame's history. Samples read the engine's
 // depth and the coarser level straight from the images: no workgroup memory and no barrier
 // (docs/speed.md: what workgroup tiles cost on llvmpipe).
 #extension GL_EXT_control_flow_attributes : require

@@ -142,8 +142,9 @@ pub struct Settings {
     /// ones of a Poisson disk, 0 to 32; the horizon estimator walks them as lines from the
     /// pixel, nearest first, 0 to 128 (1, 2, 4, 8 or 16 lines, at least half as many steps
     /// each as there are lines: 16 samples are 4 lines of 4 steps, 64 8 of 8, 128 16 of 8).
-    /// The finest pass costs about in proportion. With 0 the full-resolution level only upsamples the coarser levels (at
-    /// least 2 of them), leaving contact occlusion within a texel of level 1 to level 1.
+    /// The finest pass costs about in proportion. With 0 the full-resolution level only
+    /// upsamples the coarser levels (at least 2 of them), leaving contact occlusion within a
+    /// texel of level 1 to level 1.
     pub finest_samples: u32,
     /// 3x3 bilateral blur of each coarse level's AO.
     pub blur: bool,
