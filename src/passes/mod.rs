@@ -269,7 +269,9 @@ impl ShaderVariant {
         [16, 8, 4, 2].into_iter().find(|d| d * d <= 2 * self.finest_samples).unwrap_or(1)
     }
 
-    /// Steps on each of the horizon estimator's finest lines (`FINEST_STEPS`).
+    /// Steps on each of the horizon estimator's finest lines (`FINEST_STEPS`, which the shader
+    /// derives itself; this is for the CPU reference and the bench).
+    #[cfg(feature = "harness")]
     pub fn finest_steps(&self) -> u32 {
         self.finest_samples / self.finest_directions()
     }
