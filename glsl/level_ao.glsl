@@ -228,10 +228,12 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
 // The horizon estimator at the finest level: FINEST_DIRECTIONS lines from the pixel (from
 // DIRECTIONS, rotated by this frame's angle with the temporal filter), each walked in
 // FINEST_STEPS steps at (j + 1/2) / FINEST_STEPS of the projected radius, nearest first, so
-// that along each the samples add HBAO's rho(t) (u - h) over the running horizon h exactly (see
-// Horizon above). The mean over the lines is the disc's AO: no octant takes a maximum over
+// that along each the samples add HBAO's rho(t) (u - h) over the running horizon h (see
+// Horizon above): exact where the line is an azimuth of the tangent plane, which a screen line
+// is only where the view lies along n (docs/estimators.md, "The screen line is not an
+// azimuth"). The mean over the lines is the disc's AO: no octant takes a maximum over
 // azimuths, so more steps only refine the integral along a line and more lines the mean over
-// azimuths (docs/estimators.md). A line counts once a step of it lands in the image; a sky
+// azimuths. A line counts once a step of it lands in the image; a sky
 // step opens nothing and raises nothing. Returns (AO, steps taken).
 vec2 ao_lines(ivec2 p, ivec2 extent, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
