@@ -753,11 +753,16 @@ fn each_timing_is_named_after_the_pass_it_measured() {
     (light.levels, light.r_max, light.finest_samples) = (Levels::Fixed(2), 1.0, 0);
     let mut more_finest_samples = light;
     more_finest_samples.finest_samples = 32;
-    let mut wider_grid = light;
+    // The horizon estimator's samples cost more than the published one's, so that level 1's
+    // samples outweigh its pass's fixed cost by more (with the published estimator the margin
+    // below once measured 1.47x under the suite's load).
+    let mut light_grid = light;
+    light_grid.estimator = Estimator::Horizon;
+    let mut wider_grid = light_grid;
     (wider_grid.r_max, wider_grid.radius) = (8.0, 50.0);
-    for (pass, heavier) in [("finest", more_finest_samples), ("samples 1", wider_grid)] {
-        let light = pass_times(&mut engine, light, 7);
-        let heavy = pass_times(&mut engine, heavier, 7);
+    for (pass, light, heavier) in [("finest", light, more_finest_samples), ("samples 1", light_grid, wider_grid)] {
+        let light = pass_times(&mut engine, light, 11);
+        let heavy = pass_times(&mut engine, heavier, 11);
         let names: Vec<&str> = light.iter().map(|(n, _)| n.as_str()).collect();
         assert_eq!(names, ["downsample 1", "samples 1", "level 1", "finest"], "the dispatch order");
         let factors: Vec<f64> = light.iter().zip(&heavy).map(|((_, a), (_, b))| b / a).collect();
