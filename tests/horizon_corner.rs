@@ -3,19 +3,13 @@
 //! level's inner disc (half the finer level's radius, 2.5 texels) holds only the 4 diagonal
 //! offsets of its grid, so half the octants of the inner horizon are empty.
 
+mod common;
+
+use common::corner_closed_form;
 use glam::Vec3;
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::reference;
 use mssao::{Estimator, Levels, OutputValue, Settings};
-
-/// The corner's closed form (as in tests/module.rs): a floor point at k d_max from a wall.
-fn corner_closed_form(k: f32) -> f32 {
-    if k >= 1.0 {
-        return 0.0;
-    }
-    let pi = std::f32::consts::PI;
-    2.0 / pi * (pi / 4.0 * (1.0 + 2.0 * k * k) - 1.5 * k * (1.0 - k * k).sqrt() - (0.5 + k * k) * k.asin())
-}
 
 /// One floor texel of the corner: the horizon estimator's AO, the closed form, and the
 /// finest level's projected radius there.

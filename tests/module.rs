@@ -3,6 +3,7 @@
 mod common;
 
 use ash::vk;
+use common::corner_closed_form;
 use glam::Vec3;
 use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, Prim};
@@ -595,16 +596,6 @@ fn definition_ao(d_max: f32, hit: impl Fn(Vec3) -> Option<f32>) -> f32 {
         }
     }
     (sum / (n_theta * n_phi) as f64) as f32
-}
-
-/// The corner's closed form: a floor point at distance k d_max from a wall meeting it at 90
-/// degrees has AO (2/pi) [pi/4 (1 + 2k^2) - 3/2 k sqrt(1 - k^2) - (1/2 + k^2) asin k].
-fn corner_closed_form(k: f32) -> f32 {
-    if k >= 1.0 {
-        return 0.0;
-    }
-    let pi = std::f32::consts::PI;
-    2.0 / pi * (pi / 4.0 * (1.0 + 2.0 * k * k) - 1.5 * k * (1.0 - k * k).sqrt() - (0.5 + k * k) * k.asin())
 }
 
 /// Floor texels of an open plane, an inner corner and a step against the definition's value,

@@ -9,6 +9,7 @@
 
 mod common;
 
+use common::corner_closed_form;
 use glam::{Mat4, Vec3};
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::harness::TestEngine;
@@ -358,16 +359,6 @@ fn the_normal_weight_keeps_coarse_ao_from_bleeding_across_a_crease() {
     assert!(far_right < 1e-3, "the half facing the camera should be open: {far_right}");
     assert!(right_max < 0.1 * left, "the left's AO bleeds across the crease: {right_max} (left {left})");
     common::finish(e, module);
-}
-
-/// The corner's closed form: a floor point at distance k d_max from a wall meeting it at 90
-/// degrees has AO (2/pi) [pi/4 (1 + 2k^2) - 3/2 k sqrt(1 - k^2) - (1/2 + k^2) asin k].
-fn corner_closed_form(k: f32) -> f32 {
-    if k >= 1.0 {
-        return 0.0;
-    }
-    let pi = std::f32::consts::PI;
-    2.0 / pi * (pi / 4.0 * (1.0 + 2.0 * k * k) - 1.5 * k * (1.0 - k * k).sqrt() - (0.5 + k * k) * k.asin())
 }
 
 /// The definition's AO at a floor point (normal +y) at distance `x` in front of a step face
