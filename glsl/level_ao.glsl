@@ -233,8 +233,8 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
 // is only where the view lies along n (docs/estimators.md, "The screen line is not an
 // azimuth"). The mean over the lines is the disc's AO: no octant takes a maximum over
 // azimuths, so more steps only refine the integral along a line and more lines the mean over
-// azimuths. A line counts once a step of it lands in the image; a sky
-// step opens nothing and raises nothing. Returns (AO, steps taken).
+// azimuths. A line counts once a step of it lands in the image; a sky step opens nothing and
+// raises nothing. Returns (AO, steps taken).
 vec2 ao_lines(ivec2 p, ivec2 extent, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
     vec4 ray = ray_coefficients(1u);
