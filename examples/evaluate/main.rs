@@ -150,6 +150,13 @@ impl<'a> TraceRequest<'a> {
     }
 }
 
+/// The cache keys' line for the G-buffer's normals, which every trace starts its rays about (a
+/// sum over every 97th texel, as the depths' line).
+fn normal_key(g: &GBuffer) -> String {
+    let sum: f64 = g.normal.iter().step_by(97).map(|n| f64::from(n.x + 2.0 * n.y + 3.0 * n.z)).sum();
+    format!("normal sample sum {sum:.6}\n")
+}
+
 /// The ground truth of a request, from `cache` when traced before (keyed by everything it
 /// depends on), else traced with a progress bar and stored.
 pub fn ground_truth(
@@ -159,7 +166,7 @@ pub fn ground_truth(
     let (w, h) = (r.g.width, r.g.height);
     let mesh_sum: f64 = r.view.mesh.positions.iter().map(|p| f64::from(p.x + 2.0 * p.y + 3.0 * p.z)).sum();
     let key = format!(
-        "mssao ground truth v1\nscene {}\ntriangles {} positions-sum {mesh_sum:.6}\neye {:?} target {:?}\nsize {w}x{h}\nradius {}\nrays {}\nprojection depth {:?} {:?}\n{}",
+        "mssao ground truth v1\nscene {}\ntriangles {} positions-sum {mesh_sum:.6}\neye {:?} target {:?}\nsize {w}x{h}\nradius {}\nrays {}\nprojection depth {:?} {:?}\n{}{}",
         r.view.name,
         r.view.mesh.triangle_count(),
         r.eye,
@@ -171,6 +178,7 @@ pub fn ground_truth(
         r.camera.projection.w_axis.z,
         // Seed 1 adds no line, so that caches traced before seeds were keyed stay valid.
         if r.seed == 1 { String::new() } else { format!("seed {}\n", r.seed) },
+        normal_key(r.g),
     );
     let settings = TraceSettings { radius: r.radius, rays: r.rays, seed: r.seed };
     Ok(ground_truth::load_or_trace(cache, &key, w, h, r.rays, || {
@@ -194,8 +202,8 @@ fn height_field_reference(
     let (w, h) = (r.g.width, r.g.height);
     let samples: f64 = r.g.depth.iter().step_by(97).map(|&z| f64::from(z)).sum();
     let key = format!(
-        "mssao height-field reference v1\nscene {}\neye {:?} target {:?}\nsize {w}x{h}\nradius {}\nrays {}\nseed {}\nthickness {thickness}\nsteps {steps}\ndepth sample sum {samples:.6}\n",
-        r.view.name, r.eye, r.target, r.radius, r.rays, r.seed,
+        "mssao height-field reference v1\nscene {}\neye {:?} target {:?}\nsize {w}x{h}\nradius {}\nrays {}\nseed {}\nthickness {thickness}\nsteps {steps}\ndepth sample sum {samples:.6}\n{}",
+        r.view.name, r.eye, r.target, r.radius, r.rays, r.seed, normal_key(r.g),
     );
     let settings = TraceSettings { radius: r.radius, rays: r.rays, seed: r.seed };
     Ok(ground_truth::load_or_trace(cache, &key, w, h, r.rays, || {
@@ -632,8 +640,8 @@ fn hit_distances(cache: &std::path::Path, r: &TraceRequest) -> Result<Vec<f32>, 
     use std::hash::{Hash, Hasher};
     let samples: f64 = r.g.depth.iter().step_by(97).map(|&z| f64::from(z)).sum();
     let key = format!(
-        "mssao hit distances v1\nscene {}\neye {:?} target {:?}\nsize {}x{}\nradius {}\nrays {}\nseed {}\ndepth sample sum {samples:.6}\n",
-        r.view.name, r.eye, r.target, r.g.width, r.g.height, r.radius, r.rays, r.seed,
+        "mssao hit distances v1\nscene {}\neye {:?} target {:?}\nsize {}x{}\nradius {}\nrays {}\nseed {}\ndepth sample sum {samples:.6}\n{}",
+        r.view.name, r.eye, r.target, r.g.width, r.g.height, r.radius, r.rays, r.seed, normal_key(r.g),
     );
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
     key.hash(&mut hasher);
