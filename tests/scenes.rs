@@ -335,6 +335,58 @@ fn the_raster_pass_writes_the_depth_and_normals_the_cpu_expects() {
     common::assert_clean(h);
 }
 
+/// A normal is turned to the side of its triangle the camera sees, not negated wherever it leans
+/// away from the camera: two quads in the plane z = 0 seen obliquely from (-3, 0, 1), the left
+/// one wound to face the camera with a smooth normal (1, 0, 0.2), on its face's side but facing
+/// away from the camera (which the pass negated before ac15c53), the right one wound away with
+/// its normal -z (seen from behind: negated to +z). Every covered texel holds one of the two.
+#[test]
+fn the_raster_pass_keeps_a_leaning_normal_on_the_side_the_camera_sees() {
+    let h = common::harness();
+    let extent = vk::Extent2D { width: 64, height: 32 };
+    let lean = Vec3::new(1.0, 0.0, 0.2).normalize();
+    let quad = |x0: f32, x1: f32, n: Vec3, towards_camera: bool| {
+        let positions =
+            vec![Vec3::new(x0, -1.0, 0.0), Vec3::new(x1, -1.0, 0.0), Vec3::new(x1, 1.0, 0.0), Vec3::new(x0, 1.0, 0.0)];
+        // Counter-clockwise seen from +z faces the camera.
+        let indices = if towards_camera { vec![0, 1, 2, 0, 2, 3] } else { vec![0, 2, 1, 0, 3, 2] };
+        Mesh { positions, normals: vec![n; 4], indices }
+    };
+    let mut mesh = quad(-1.6, -0.1, lean, true);
+    mesh.append(&quad(0.1, 1.6, -Vec3::Z, false), Mat4::IDENTITY);
+    let gpu_mesh = GpuMesh::new(&h, &mesh).unwrap();
+    let mut pass = GBufferPass::new(&h, extent, false).unwrap();
+    let eye = Vec3::new(-3.0, 0.0, 1.0);
+    let camera = mssao::Camera {
+        view: Mat4::look_at_rh(eye, Vec3::ZERO, Vec3::Y),
+        projection: vulkan_projection(0.9, 2.0, 0.1, 100.0, false),
+    };
+    assert!(lean.dot(eye - Vec3::new(-0.85, 0.0, 0.0)) < 0.0, "the left quad's normal must face away from the camera");
+    h.one_shot(|cmd| pass.record(&h.device, cmd, &gpu_mesh, &camera)).unwrap();
+    let normal = h.read_image(&pass.normal, 8, ImageAccess::COLOR_ATTACHMENT).unwrap();
+    let rotate = glam::Mat3::from_mat4(camera.view);
+    let (left, right) = (rotate * lean, rotate * Vec3::Z);
+    let (mut on_left, mut on_right) = (0, 0);
+    for texel in normal.chunks_exact(8) {
+        let c = |k: usize| mssao::reference::f16_to_f32(u16::from_le_bytes([texel[2 * k], texel[2 * k + 1]]));
+        if c(3) == 0.0 {
+            continue;
+        }
+        let n = Vec3::new(c(0), c(1), c(2));
+        if n.dot(left) > 0.999 {
+            on_left += 1;
+        } else if n.dot(right) > 0.999 {
+            on_right += 1;
+        } else {
+            panic!("normal {n}: neither the left quad's own {left} nor the right quad's turned {right}");
+        }
+    }
+    assert!(on_left > 50 && on_right > 50, "texels: {on_left} on the left quad, {on_right} on the right");
+    pass.destroy(&h.device);
+    gpu_mesh.destroy(&h.device);
+    common::assert_clean(h);
+}
+
 /// This profile's build of the example `name` (examples are built with the tests).
 fn example(name: &str) -> PathBuf {
     let exe = std::env::current_exe().unwrap();
