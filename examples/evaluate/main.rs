@@ -151,10 +151,17 @@ impl<'a> TraceRequest<'a> {
 }
 
 /// The cache keys' line for the G-buffer's normals, which every trace starts its rays about (a
-/// sum over every 97th texel, as the depths' line).
+/// sum over every 97th texel).
 fn normal_key(g: &GBuffer) -> String {
     let sum: f64 = g.normal.iter().step_by(97).map(|n| f64::from(n.x + 2.0 * n.y + 3.0 * n.z)).sum();
     format!("normal sample sum {sum:.6}\n")
+}
+
+/// The cache keys' lines for the G-buffer of the traces that march its depths: a sum over every
+/// 97th depth, then `normal_key`.
+fn gbuffer_key(g: &GBuffer) -> String {
+    let samples: f64 = g.depth.iter().step_by(97).map(|&z| f64::from(z)).sum();
+    format!("depth sample sum {samples:.6}\n{}", normal_key(g))
 }
 
 /// The ground truth of a request, from `cache` when traced before (keyed by everything it
@@ -200,10 +207,9 @@ fn height_field_reference(
     steps: u32,
 ) -> Result<GroundTruth, Box<dyn std::error::Error>> {
     let (w, h) = (r.g.width, r.g.height);
-    let samples: f64 = r.g.depth.iter().step_by(97).map(|&z| f64::from(z)).sum();
     let key = format!(
-        "mssao height-field reference v1\nscene {}\neye {:?} target {:?}\nsize {w}x{h}\nradius {}\nrays {}\nseed {}\nthickness {thickness}\nsteps {steps}\ndepth sample sum {samples:.6}\n{}",
-        r.view.name, r.eye, r.target, r.radius, r.rays, r.seed, normal_key(r.g),
+        "mssao height-field reference v1\nscene {}\neye {:?} target {:?}\nsize {w}x{h}\nradius {}\nrays {}\nseed {}\nthickness {thickness}\nsteps {steps}\n{}",
+        r.view.name, r.eye, r.target, r.radius, r.rays, r.seed, gbuffer_key(r.g),
     );
     let settings = TraceSettings { radius: r.radius, rays: r.rays, seed: r.seed };
     Ok(ground_truth::load_or_trace(cache, &key, w, h, r.rays, || {
@@ -638,10 +644,17 @@ fn breakdown_scene(
 /// cached under `cache` as f16 (keyed as the ground truth).
 fn hit_distances(cache: &std::path::Path, r: &TraceRequest) -> Result<Vec<f32>, Box<dyn std::error::Error>> {
     use std::hash::{Hash, Hasher};
-    let samples: f64 = r.g.depth.iter().step_by(97).map(|&z| f64::from(z)).sum();
     let key = format!(
-        "mssao hit distances v1\nscene {}\neye {:?} target {:?}\nsize {}x{}\nradius {}\nrays {}\nseed {}\ndepth sample sum {samples:.6}\n{}",
-        r.view.name, r.eye, r.target, r.g.width, r.g.height, r.radius, r.rays, r.seed, normal_key(r.g),
+        "mssao hit distances v1\nscene {}\neye {:?} target {:?}\nsize {}x{}\nradius {}\nrays {}\nseed {}\n{}",
+        r.view.name,
+        r.eye,
+        r.target,
+        r.g.width,
+        r.g.height,
+        r.radius,
+        r.rays,
+        r.seed,
+        gbuffer_key(r.g),
     );
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
     key.hash(&mut hasher);
