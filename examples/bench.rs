@@ -36,9 +36,9 @@ struct Args {
     /// low, medium, high, ultra, or published (the defaults: the paper's parameters).
     #[arg(long, default_value = "medium")]
     preset: String,
-    /// published or horizon (`Settings::estimator`).
-    #[arg(long, default_value = "published")]
-    estimator: String,
+    /// published or horizon (`Settings::estimator`) instead of the preset's.
+    #[arg(long)]
+    estimator: Option<String>,
     /// Turn the temporal filter off.
     #[arg(long)]
     no_temporal: bool,
@@ -173,7 +173,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 .map_err(|_| format!("--preset {}: low, medium, high, ultra or published", args.preset))?,
         )
     };
-    let estimator: Estimator = args.estimator.parse()?;
+    let estimator: Option<Estimator> = args.estimator.as_deref().map(str::parse).transpose()?;
+    // The estimator every case runs with: the option's, else the preset's (or the defaults').
+    let estimator_used =
+        estimator.unwrap_or(preset.map_or(Settings::default(), |p| Settings::preset(p, 1.0)).estimator);
     let history_taps: HistoryTaps = args.history_taps.parse()?;
     let cases = args.cases.iter().map(|c| case(c)).collect::<Result<Vec<_>, _>>()?;
     let mut device_name = String::new();
@@ -197,7 +200,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             settings.temporal_weight = None;
         }
         settings.interleave |= args.interleave;
-        settings.estimator = estimator;
+        settings.estimator = estimator.unwrap_or(settings.estimator);
         settings.history_taps = history_taps;
         settings.finest_samples = args.finest_samples.unwrap_or(settings.finest_samples);
         let (w, h) = (size.width, size.height);
@@ -262,7 +265,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("device: {device}");
     if let Some(path) = args.json {
-        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": args.estimator, "temporal": !args.no_temporal, "history_taps": args.history_taps, "interleave": args.interleave, "cases": results });
+        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": format!("{estimator_used:?}"), "temporal": !args.no_temporal, "history_taps": args.history_taps, "interleave": args.interleave, "cases": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }
