@@ -207,33 +207,35 @@ impl Default for Settings {
 /// atrium, Crytek and Dabrovic Sponza at 512x512 and 1024x1024 (lavapipe; docs/evaluation.md
 /// has the tables). Each step is more accurate than the one below it on all three scenes at
 /// both sizes. RMSE below is against ray-traced ground truth at 1024x1024 (atrium / Crytek /
-/// Dabrovic), single frames; the published parameters give 0.063 / 0.140 / 0.085.
+/// Dabrovic; 512x512 in brackets), single frames; the published parameters give 0.063 / 0.132
+/// / 0.082.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Preset {
     /// 5 levels, `r_max` 5, interleaved, no finest samples (the full-resolution level only
-    /// upsamples): RMSE 0.067 / 0.141 / 0.084 at 0.6x the time of Blizzard with 8 samples, which
-    /// it beats on all three scenes (0.079 / 0.146 / 0.085); at 512x512 not on Dabrovic (0.087
-    /// against 0.086). Without the finest level the published estimator also loses part of its
-    /// over-occlusion on the Sponzas.
+    /// upsamples), the published estimator: 0.067 / 0.132 / 0.081 (0.078 / 0.135 / 0.083) at
+    /// 0.55-0.8x the time of Blizzard with 8 samples, which it beats on the atrium and Crytek
+    /// (0.079 / 0.137 / 0.073), not on Dabrovic.
     Low,
-    /// 5 levels, `r_max` 8, interleaved, 4 finest samples: 0.065 / 0.141 / 0.083. The larger cap
-    /// lets each level reach further before the next takes over (with interleaving, 16 samples
-    /// per texel against `r_max` 5's 9); on the Sponzas it removes part of the over-occlusion
-    /// (Dabrovic 0.086 with `r_max` 5), on the atrium it costs 0.0013.
+    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 5, not interleaved, the
+    /// horizon estimator, no finest samples: 0.064 / 0.121 / 0.060 (0.074 / 0.128 / 0.068), at
+    /// 0.9-1.15x Blizzard 8's time. Each texel's octants take its whole disc (16 samples),
+    /// where an interleaved quarter leaves most octants one sample or none (the horizon
+    /// estimator's interleaving bias; with `interleave` the same settings give 0.075 / 0.140 /
+    /// 0.070). Level 1's ring then starts at the receiver; 2 or 4 finest samples (1 or 2
+    /// lines) measured less accurate on all three scenes at 1024x1024.
     Medium,
-    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 8, interleaved, the horizon
-    /// estimator with 16 finest samples (4 lines of 4 steps): 0.062 / 0.127 / 0.061 (512x512:
-    /// 0.065 / 0.131 / 0.061). Its levels add their own rings, so a level the radius does not
-    /// reach adds nothing and one it does is never left out: the same RMSE as 6 fixed levels on
-    /// these views at 512 and 1024 (8 and 9 levels dispatched), and the levels follow the
-    /// projected radius at any resolution or radius. (The published estimator re-counts
-    /// occluders at every extra level, so Low and Medium keep 5.) The grid's choice and the
-    /// finest lines: docs/estimators.md.
+    /// The levels the radius reaches, `r_max` 8, interleaved, the horizon estimator with 16
+    /// finest samples (4 lines of 4 steps): 0.062 / 0.112 / 0.055 (0.065 / 0.116 / 0.054). Its
+    /// levels add their own rings, so a level the radius does not reach adds nothing and one it
+    /// does is never left out, at any resolution or radius. (The published estimator re-counts
+    /// occluders at every extra level, so Low keeps 5.) The grid's choice and the finest lines:
+    /// docs/estimators.md.
     High,
-    /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.126 / 0.059 (512x512:
-    /// 0.061 / 0.128 / 0.058). Along its lines more samples only refine the integral; on Crytek
-    /// HBAO with 16 directions of 8 steps stays ahead (0.114).
+    /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.111 / 0.053 (0.061 / 0.112
+    /// / 0.050), below every peer configuration of the evaluation on the three scenes (HBAO with
+    /// 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.6-0.85x its time. Along its lines
+    /// more samples only refine the integral.
     Ultra,
 }
 
@@ -272,7 +274,7 @@ impl Settings {
     pub fn preset(preset: Preset, radius: f32) -> Self {
         let (levels, r_max, finest_samples, interleave, estimator) = match preset {
             Preset::Low => (Levels::Fixed(5), 5.0, 0, true, Estimator::Published),
-            Preset::Medium => (Levels::Fixed(5), 8.0, 4, true, Estimator::Published),
+            Preset::Medium => (Levels::AsNeeded, 5.0, 0, false, Estimator::Horizon),
             Preset::High => (Levels::AsNeeded, 8.0, 16, true, Estimator::Horizon),
             Preset::Ultra => (Levels::AsNeeded, 8.0, 128, true, Estimator::Horizon),
         };

@@ -384,7 +384,7 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     common::finish(engine, module);
 }
 
-/// High and Ultra take their levels from the view: at twice the resolution the same radius
+/// Medium, High and Ultra take their levels from the view: at twice the resolution the same radius
 /// projects to twice the texels and the module dispatches one level more (the CPU twin's count
 /// at both sizes), more than a fixed count of 6 would allow, and the output is the CPU
 /// reference's with every level the extent allows.
@@ -401,8 +401,8 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
             s.output = OutputValue::Occlusion;
             s
         };
-        let mut module = engine.module(horizon_preset(Preset::High)).unwrap();
-        for preset in [Preset::High, Preset::Ultra] {
+        let mut module = engine.module(horizon_preset(Preset::Medium)).unwrap();
+        for preset in [Preset::Medium, Preset::High, Preset::Ultra] {
             module.set_settings(horizon_preset(preset)).unwrap();
             let levels = module.levels().count;
             assert_eq!(
@@ -426,10 +426,11 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
         }
         common::finish(engine, module);
     }
-    eprintln!("levels dispatched (High, Ultra at 96x64, then at 192x128): {dispatched:?}");
-    assert_eq!(dispatched[2], dispatched[0] + 1, "High: twice the resolution, one level more");
-    assert_eq!(dispatched[3], dispatched[1] + 1, "Ultra: twice the resolution, one level more");
-    assert!(dispatched[2] > 6, "the radius should reach more levels than a fixed 6: {dispatched:?}");
+    eprintln!("levels dispatched (Medium, High, Ultra at 96x64, then at 192x128): {dispatched:?}");
+    for (i, preset) in ["Medium", "High", "Ultra"].iter().enumerate() {
+        assert_eq!(dispatched[i + 3], dispatched[i] + 1, "{preset}: twice the resolution, one level more");
+        assert!(dispatched[i + 3] > 6, "{preset}: the radius should reach more levels than a fixed 6: {dispatched:?}");
+    }
 }
 
 /// The rotations of any run of consecutive frames spread over the circle (the three-gap

@@ -351,8 +351,8 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         s
     };
     out.push(("levels 5, interleaved".into(), interleaved));
-    // (The presets Low and Medium are 5 levels, interleaved, r_max 5 with no finest samples and
-    // r_max 8 with 4.)
+    // (The preset Low is 5 levels, interleaved, r_max 5 with no finest samples; the published
+    // Medium before 2026-12-19 was r_max 8 with 4.)
     for (levels, r_max, finest_samples) in
         [(5, 5.0, 8), (6, 5.0, 8), (5, 8.0, 8), (5, 5.0, 4), (4, 5.0, 4), (5, 8.0, 0)]
     {
@@ -367,9 +367,18 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     }
     // Levels as the radius needs them (Levels::AsNeeded) at each density and finest disk.
     for estimator in [Estimator::Published, Estimator::Horizon] {
-        for (r_max, finest_samples, interleave) in
-            [(3.0, 0, true), (5.0, 0, true), (5.0, 4, true), (8.0, 4, true), (5.0, 16, false), (8.0, 16, false)]
-        {
+        for (r_max, finest_samples, interleave) in [
+            (3.0, 0, true),
+            (5.0, 0, true),
+            (5.0, 4, true),
+            (8.0, 4, true),
+            (5.0, 16, false),
+            (8.0, 16, false),
+            (4.0, 0, false),
+            (5.0, 0, false),
+            (5.0, 2, false),
+            (5.0, 4, false),
+        ] {
             let settings = {
                 let mut s = base;
                 (s.levels, s.estimator, s.r_max, s.finest_samples, s.interleave) =

@@ -229,26 +229,28 @@ pub fn temporal_study(
 ) -> Result<TemporalReport, Box<dyn std::error::Error>> {
     let device = &harness.device;
     let (w, h) = (extent.width, extent.height);
-    // The Medium preset: 4 finest samples and an interleaved grid, where rotating them has
-    // samples to add.
+    // The published estimator on 5 levels, `r_max` 8, interleaved, with 4 finest samples (the
+    // Medium preset until 2026-12-19): finest samples and an interleaved grid, where rotating
+    // them has samples to add.
     let on = {
-        let mut s = Settings::preset(Preset::Medium, radius);
+        let mut s = Settings::preset(Preset::Low, radius);
+        (s.r_max, s.finest_samples) = (8.0, 4);
         s.output = OutputValue::Occlusion;
         s
     };
     let filters = [
-        ("Medium, temporal on (weight 0.6)", on),
-        ("Medium, temporal on, rotated samples", {
+        ("published + 4 finest, temporal on (weight 0.6)", on),
+        ("published + 4 finest, temporal on, rotated samples", {
             let mut s = on;
             s.rotate_samples = true;
             s
         }),
-        ("Medium, temporal on, nearest history", {
+        ("published + 4 finest, temporal on, nearest history", {
             let mut s = on;
             s.history_taps = HistoryTaps::Nearest;
             s
         }),
-        ("Medium, temporal off", {
+        ("published + 4 finest, temporal off", {
             let mut s = on;
             s.temporal_weight = None;
             s
