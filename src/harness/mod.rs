@@ -663,14 +663,18 @@ impl HostBuffer {
     }
 }
 
-/// The host CPU's model name (`lscpu`'s "Model name", from /proc/cpuinfo), or "unknown CPU".
+/// The host CPU's model name (`lscpu`'s "Model name", from /proc/cpuinfo) with its family and
+/// model numbers, which tell apart CPUs whose VMs all report "AMD EPYC"; "unknown CPU" without
+/// a model name.
 pub fn cpu_model() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|info| {
-            info.lines().find_map(|l| {
-                l.strip_prefix("model name").and_then(|r| r.split_once(':')).map(|(_, v)| v.trim().to_owned())
-            })
-        })
-        .unwrap_or_else(|| "unknown CPU".to_owned())
+    let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    // The first processor's "key : value" fields, keys trimmed ("model" and "model name" differ).
+    let field = |key: &str| {
+        info.lines().filter_map(|l| l.split_once(':')).find(|(k, _)| k.trim() == key).map(|(_, v)| v.trim().to_owned())
+    };
+    match (field("model name"), field("cpu family"), field("model")) {
+        (Some(name), Some(family), Some(model)) => format!("{name} (family {family}, model {model})"),
+        (Some(name), _, _) => name,
+        (None, _, _) => "unknown CPU".to_owned(),
+    }
 }
