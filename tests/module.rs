@@ -384,9 +384,9 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     common::finish(engine, module);
 }
 
-/// Medium, High and Ultra take their levels from the view: at twice the resolution the same radius
-/// projects to twice the texels and the module dispatches one level more (the CPU twin's count
-/// at both sizes), more than a fixed count of 6 would allow, and the output is the CPU
+/// Medium, High and Ultra take their levels from the view: at twice the resolution the same
+/// radius projects to twice the texels and the module dispatches one level more (the CPU twin's
+/// count at both sizes), more than a fixed count of 6 would allow, and the output is the CPU
 /// reference's with every level the extent allows.
 #[test]
 fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_resolution() {
