@@ -1,7 +1,7 @@
 #version 460
 // Finest-level pass (full resolution): per-level AO (the Poisson disk or the horizon lines),
 // the bilateral upsample of level 1 and the final combine, then temporal reprojection; writes
-// the output image and this frame's history. Samples read the engine's
+// the output image and, with the temporal filter, this frame's history. Samples read the engine's
 // depth and the coarser level straight from the images: no workgroup memory and no barrier
 // (docs/speed.md: what workgroup tiles cost on llvmpipe).
 #extension GL_EXT_control_flow_attributes : require
@@ -48,7 +48,8 @@ void main() {
         vec3 c = combine(coarser, ao.x, ao.y);
         occlusion = temporal_blend(pos, final_occlusion(c), extent);
     }
-    imageStore(current_history, p, uvec4(pack_history(occlusion, d)));
+    // Without the filter no frame reads the history (the next one with it starts without).
+    if (TEMPORAL) imageStore(current_history, p, uvec4(pack_history(occlusion, d)));
     float value = frame.output_accessibility != 0u ? 1.0 - occlusion : occlusion;
     imageStore(ao_out, p, vec4(f16_round(value)));
 }

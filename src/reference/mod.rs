@@ -174,7 +174,7 @@ pub struct FrameResult {
     pub level_ao: Vec<Vec<LevelValue>>,
     /// The output image's values (occlusion or accessibility as set).
     pub output: Vec<f32>,
-    /// The history this frame writes.
+    /// The history this frame writes (the module writes it only with the temporal filter).
     pub history: Vec<u32>,
 }
 
