@@ -238,6 +238,12 @@ pub fn temporal_study(
         s.output = OutputValue::Occlusion;
         s
     };
+    // The Medium preset: the horizon estimator on the whole grid, no finest samples.
+    let medium = {
+        let mut s = Settings::preset(Preset::Medium, radius);
+        s.output = OutputValue::Occlusion;
+        s
+    };
     let filters = [
         ("published + 4 finest, temporal on (weight 0.6)", on),
         ("published + 4 finest, temporal on, rotated samples", {
@@ -252,6 +258,12 @@ pub fn temporal_study(
         }),
         ("published + 4 finest, temporal off", {
             let mut s = on;
+            s.temporal_weight = None;
+            s
+        }),
+        ("Medium (horizon), temporal on (weight 0.6)", medium),
+        ("Medium (horizon), temporal off", {
+            let mut s = medium;
             s.temporal_weight = None;
             s
         }),
