@@ -741,18 +741,17 @@ fn each_timing_is_named_after_the_pass_it_measured() {
         pass.destroy(&engine.h.device);
         mesh.destroy(&engine.h.device);
     }
+    // The horizon estimator: its samples cost more than the published one's and it takes up to
+    // 128 finest samples, so that the heavier pass outweighs its fixed cost by more (with the
+    // published estimator's 32 finest samples the finest pass once grew less than another pass
+    // under the suite's load, and level 1's margin measured 1.47x).
     let mut light = Settings::default();
-    (light.levels, light.r_max, light.finest_samples) = (Levels::Fixed(2), 1.0, 0);
+    (light.levels, light.r_max, light.finest_samples, light.estimator) = (Levels::Fixed(2), 1.0, 0, Estimator::Horizon);
     let mut more_finest_samples = light;
-    more_finest_samples.finest_samples = 32;
-    // The horizon estimator's samples cost more than the published one's, so that level 1's
-    // samples outweigh its pass's fixed cost by more (with the published estimator the margin
-    // below once measured 1.47x under the suite's load).
-    let mut light_grid = light;
-    light_grid.estimator = Estimator::Horizon;
-    let mut wider_grid = light_grid;
+    more_finest_samples.finest_samples = 128;
+    let mut wider_grid = light;
     (wider_grid.r_max, wider_grid.radius) = (8.0, 50.0);
-    for (pass, light, heavier) in [("finest", light, more_finest_samples), ("samples 1", light_grid, wider_grid)] {
+    for (pass, heavier) in [("finest", more_finest_samples), ("samples 1", wider_grid)] {
         let light = pass_times(&mut engine, light, 11);
         let heavy = pass_times(&mut engine, heavier, 11);
         let names: Vec<&str> = light.iter().map(|(n, _)| n.as_str()).collect();
