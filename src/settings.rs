@@ -223,7 +223,10 @@ pub enum Preset {
     /// where an interleaved quarter leaves most octants one sample or none (the horizon
     /// estimator's interleaving bias; with `interleave` the same settings give 0.075 / 0.140 /
     /// 0.070). Level 1's ring then starts at the receiver; 2 or 4 finest samples (1 or 2
-    /// lines) measured less accurate on all three scenes at 1024x1024.
+    /// lines) measured less accurate on all three scenes at 1024x1024. Geometry one to three
+    /// texels wide reaches it only through level 1: on the evaluation's thin railings it
+    /// over-occludes more than the published estimator with 4 finest samples, Medium until
+    /// 2026-12-19 (docs/evaluation.md, "Thin geometry").
     Medium,
     /// The levels the radius reaches, `r_max` 8, interleaved, the horizon estimator with 16
     /// finest samples (4 lines of 4 steps): 0.062 / 0.112 / 0.055 (0.065 / 0.116 / 0.054). Its
