@@ -174,35 +174,27 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         )
     };
     let estimator: Option<Estimator> = args.estimator.as_deref().map(str::parse).transpose()?;
-    // The estimator every case runs with: the option's, else the preset's (or the defaults').
-    let estimator_used =
-        estimator.unwrap_or(preset.map_or(Settings::default(), |p| Settings::preset(p, 1.0)).estimator);
     let history_taps: HistoryTaps = args.history_taps.parse()?;
+    // A case's settings: the preset's (or the defaults') at its radius, with the options on top.
+    let settings_for = |radius: f32| {
+        let mut s = preset.map_or_else(Settings::default, |p| Settings::preset(p, radius));
+        s.radius = radius;
+        s.timestamps = true;
+        if args.no_temporal {
+            s.temporal_weight = None;
+        }
+        s.interleave |= args.interleave;
+        s.estimator = estimator.unwrap_or(s.estimator);
+        s.history_taps = history_taps;
+        s.finest_samples = args.finest_samples.unwrap_or(s.finest_samples);
+        s
+    };
     let cases = args.cases.iter().map(|c| case(c)).collect::<Result<Vec<_>, _>>()?;
     let mut device_name = String::new();
     let mut device = String::new();
     let mut results = Vec::new();
     for (size, case) in sizes.iter().flat_map(|s| cases.iter().map(move |c| (s, c))) {
-        let chosen = preset.map_or(
-            {
-                let mut s = Settings::default();
-                s.radius = case.radius;
-                s
-            },
-            |p| Settings::preset(p, case.radius),
-        );
-        let mut settings = {
-            let mut s = chosen;
-            s.timestamps = true;
-            s
-        };
-        if args.no_temporal {
-            settings.temporal_weight = None;
-        }
-        settings.interleave |= args.interleave;
-        settings.estimator = estimator.unwrap_or(settings.estimator);
-        settings.history_taps = history_taps;
-        settings.finest_samples = args.finest_samples.unwrap_or(settings.finest_samples);
+        let settings = settings_for(case.radius);
         let (w, h) = (size.width, size.height);
         let camera = synthetic::camera(case.eye, case.target, w as f32 / h as f32, 0.1, 200.0);
         let gbuffer = synthetic::raycast(&case.prims, &camera, w, h, 1.0);
@@ -265,7 +257,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("device: {device}");
     if let Some(path) = args.json {
-        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": format!("{estimator_used:?}"), "temporal": !args.no_temporal, "history_taps": args.history_taps, "interleave": args.interleave, "cases": results });
+        // What every case ran with but its radius.
+        let used = settings_for(1.0);
+        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": format!("{:?}", used.estimator), "temporal": !args.no_temporal, "history_taps": args.history_taps, "interleave": used.interleave, "finest_samples": used.finest_samples, "r_max": used.r_max, "cases": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }

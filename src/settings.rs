@@ -229,13 +229,13 @@ pub enum Preset {
     /// 2026-12-19 (docs/evaluation.md, "Thin geometry").
     Medium,
     /// The levels the radius reaches, `r_max` 8, interleaved, the horizon estimator with 16
-    /// finest samples (4 lines of 4 steps): 0.062 / 0.112 / 0.055 (0.065 / 0.116 / 0.054). Its
+    /// finest samples (4 lines of 4 steps): 0.062 / 0.112 / 0.055 (0.065 / 0.115 / 0.054). Its
     /// levels add their own rings, so a level the radius does not reach adds nothing and one it
     /// does is never left out, at any resolution or radius. (The published estimator re-counts
     /// occluders at every extra level, so Low keeps 5.) The grid's choice and the finest lines:
     /// docs/estimators.md.
     High,
-    /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.111 / 0.053 (0.061 / 0.112
+    /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.111 / 0.052 (0.060 / 0.112
     /// / 0.050), below every peer configuration of the evaluation on the three scenes (HBAO with
     /// 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.6-0.85x its time. Along its lines
     /// more samples only refine the integral.
