@@ -233,8 +233,8 @@ pub fn temporal_study(
     // Medium preset until 2026-12-19): finest samples and an interleaved grid, where rotating
     // them has samples to add.
     let on = {
-        let mut s = Settings::preset(Preset::Low, radius);
-        (s.r_max, s.finest_samples) = (8.0, 4);
+        let mut s = Settings::default();
+        (s.radius, s.r_max, s.finest_samples, s.interleave) = (radius, 8.0, 4, true);
         s.output = OutputValue::Occlusion;
         s
     };
