@@ -99,7 +99,13 @@ fn case(name: &str) -> Result<Case, String> {
 /// outside the image and the finest disk's samples on the pixel itself.
 /// Also the coarse levels at which some texel's radius reaches its nearest sample (a level
 /// where none does could go undispatched).
-fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &Settings) -> (f64, f64, u32) {
+fn samples_per_pixel(
+    fc: &CpuFrame,
+    gbuffer: &GBuffer,
+    levels: u32,
+    whole_grid_levels: u32,
+    settings: &Settings,
+) -> (f64, f64, u32) {
     let pixels = f64::from(gbuffer.width * gbuffer.height);
     let depth: Vec<f32> = gbuffer.depth.iter().map(|&z| fc.constants.eye_depth(z)).collect();
     let mut required = 0.0f64;
@@ -115,7 +121,7 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
     };
     walked += pixels * f64::from(finest);
     let mut used_levels = 1;
-    for next in reference::downsample_chain(fc, gbuffer, levels) {
+    for (level, next) in (1..).zip(reference::downsample_chain(fc, gbuffer, levels)) {
         let mut level_walked = 0.0f64;
         let mut reaches = false;
         for y in 0..next.height as i32 {
@@ -124,17 +130,20 @@ fn samples_per_pixel(fc: &CpuFrame, gbuffer: &GBuffer, levels: u32, settings: &S
                 let (d, n) = (next.depth[i], reference::decode_normal(next.normal[i]));
                 required += f64::from(reference::ao_grid(fc, &next, [x, y], d, n)[1]);
                 if d != 0.0 {
-                    // The loops walk the texel's grid offsets up to its radius, as
+                    // The bounded loops walk the texel's grid offsets up to its radius, as
                     // glsl/level_ao.glsl bounds them: the horizon estimator's rows only
-                    // within the disc, and none when its ring is empty.
+                    // within the disc, and none when its ring is empty. The whole walk takes
+                    // the cap's pattern (the radius r_max).
+                    let whole = whole_grid_levels & 1 << level != 0;
                     let r = reference::projected_radius(fc, d, next.scale);
                     reaches |= r >= 1.0;
                     let horizon = settings.estimator == Estimator::Horizon;
                     let inner = reference::ring_inner_radius(fc, d, next.scale);
                     let walks = |o: [i32; 2]| {
+                        let r = if whole { fc.constants.max_radius_pixels } else { r };
                         let square = o[0].abs() as f32 <= r.floor() && o[1].abs() as f32 <= r.floor();
                         let disc = (o[0] * o[0]) as f32 <= r * r - (o[1] * o[1]) as f32 + 1e-3;
-                        square && (!horizon || (disc && r > inner))
+                        square && (!horizon || (disc && (whole || r > inner)))
                     };
                     let offsets = reference::grid_offsets(fc, reference::grid_parity(fc, [x, y]));
                     level_walked += offsets.iter().filter(|&&o| walks(o)).count() as f64;
@@ -230,10 +239,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         let passes: BTreeMap<String, f64> = pass_ms.into_iter().map(|(k, v)| (k, median(v))).collect();
         let bytes_per_pixel = module.memory_bytes() as f64 / (w as f64 * h as f64);
         let fc = engine.constants(&module, camera)?;
-        let (required, walked, used_levels) = samples_per_pixel(&fc, &engine.gbuffer, module.levels().count, &settings);
+        let (levels, whole_grid_levels) = (module.levels().count, module.whole_grid_levels());
+        let (required, walked, used_levels) =
+            samples_per_pixel(&fc, &engine.gbuffer, levels, whole_grid_levels, &settings);
         let sky = engine.gbuffer.surface_mask(&fc).iter().filter(|&&s| !s).count() as f64 / f64::from(w * h);
         println!(
-            "{w}x{h} {}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px; sky {:.0}%, AO samples per pixel within the radius {required:.1}, walked {walked:.1}; levels some texel reaches a sample at: {used_levels}, dispatched: {}",
+            "{w}x{h} {}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px; sky {:.0}%, AO samples per pixel within the radius {required:.1}, walked {walked:.1}; levels some texel reaches a sample at: {used_levels}, dispatched: {}, grid walked whole at levels {whole_grid_levels:#b}",
             case.name,
             total / floor_median,
             module.levels().count,
@@ -247,6 +258,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "case": case.name, "radius": case.radius, "sky_fraction": sky,
             "samples_within_radius_per_pixel": required, "samples_walked_per_pixel": walked,
             "levels_reaching_a_sample": used_levels, "levels_dispatched": module.levels_dispatched(),
+            "whole_grid_levels": whole_grid_levels,
             "width": w, "height": h, "floor_ms": floor_median, "total_ms": total,
             "ratio_to_floor": total / floor_median, "passes": passes, "submit_to_fence_ms": wall,
             "bytes_per_pixel": bytes_per_pixel, "levels": module.levels().count,

@@ -59,6 +59,13 @@ layout(constant_id = 8) const int NORMAL_POWER = -1;
 // FINEST_DIRECTIONS steps each (ShaderVariant::finest_directions).
 layout(constant_id = 9) const int FINEST_DIRECTIONS = 4;
 const int FINEST_STEPS = FINEST_SAMPLES / FINEST_DIRECTIONS;
+// r_max squared, rounded down (ShaderVariant::grid_radius2): the coarse grid's odd offsets o
+// lie within the cap where o . o (horizon: the disc) or max(o.x^2, o.y^2) (published: the
+// square) is at most this.
+layout(constant_id = 10) const int GRID_RADIUS2 = 25;
+// Set by the pass, not the variant (src/passes/coarse_ao.rs): the coarse grid walked unrolled
+// over the cap's whole pattern rather than in loops bounded by each texel's radius (ao_grid).
+layout(constant_id = 11) const bool WHOLE_GRID = false;
 
 // Cap of the scaled depth difference in the bilateral weight (twin: src/reference/upsample.rs).
 const float MAX_DEPTH_DIFFERENCE = 1e30;

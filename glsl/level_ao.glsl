@@ -148,11 +148,29 @@ int first_interleaved_offset(int full, int reach, int parity) {
     return o + 4 * ((max(0, -reach - o) + 3) / 4);
 }
 
+// Whether grid offset (ox, oy) is sampled by a texel of radius r, and whether it lies in the
+// ring beyond `inner` (ao_sample's `inside` and `ring`): published, the square of half-width r;
+// horizon, the disc of radius r, and none of it where the ring is empty (r <= inner: the finer
+// levels reach the whole radius, and the level adds 0).
+vec2 grid_weights(int ox, int oy, float r, float inner) {
+    if (ESTIMATOR == ESTIMATOR_PUBLISHED) return vec2(float(max(abs(ox), abs(oy))) > r ? 0.0 : 1.0, 1.0);
+    float o2 = float(ox * ox + oy * oy);
+    return vec2(r > inner && o2 <= r * r ? 1.0 : 0.0, o2 > inner * inner ? 1.0 : 0.0);
+}
+
+// Whether grid offset (ox, oy) lies in the cap's pattern (GRID_RADIUS2), which no texel's
+// radius exceeds.
+bool in_grid_pattern(int ox, int oy) {
+    int o2 = ESTIMATOR == ESTIMATOR_PUBLISHED ? max(ox * ox, oy * oy) : ox * ox + oy * oy;
+    return o2 <= GRID_RADIUS2;
+}
+
 // AO of the pixel p (depth d, normal n) at a coarse level: the dense grid of odd offsets
-// (+-1, +-3, +-5, ...) within the projected radius (published: a square of that half-width;
-// horizon: the disc of that radius, its ring beyond half the finer level's radius), or with
-// INTERLEAVE the quarter of it that p's parity takes. Returns (AO, sample count), the count of
-// the whole pattern.
+// (+-1, +-3, +-5, ...) within the projected radius (grid_weights), or with INTERLEAVE the
+// quarter of it that p's parity takes. WHOLE_GRID (not interleaved) walks the cap's whole
+// pattern unrolled, each offset beyond the texel's own radius masked out; otherwise the loops
+// are bounded by the texel's radius. The two walks take the same samples, and the result
+// does not depend on their order. Returns (AO, sample count), the count of the whole pattern.
 vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
     vec4 ray = ray_coefficients(scale);
@@ -161,36 +179,37 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     // The ring starts where the finer level's disc ends; with no finest samples the finest pass
     // covers no disc, and level 1's ring starts at the receiver.
     float inner = (FINEST_SAMPLES == 0 && scale == 2u) ? 0.0 : 0.5 * projected_radius(d, scale / 2u);
+    float sum = 0.0, count = 0.0;
+    Horizon h = horizon_start(n);
+    if (WHOLE_GRID && !INTERLEAVE) {
+        // r_max <= 8: offsets up to 7.
+        [[unroll]] for (int oy = -7; oy <= 7; oy += 2) {
+            [[unroll]] for (int ox = -7; ox <= 7; ox += 2) {
+                if (!in_grid_pattern(ox, oy)) continue;
+                vec2 w = grid_weights(ox, oy, r, inner);
+                ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
+            }
+        }
+        return level_result(sum, count, h);
+    }
     // The loops walk no offset the radius masks out; neighbouring texels have similar radii,
     // so SIMD rows stay nearly full. The horizon estimator walks none when its ring is empty
-    // (r <= inner: the finer levels reach the whole radius, and the level adds 0), and each
-    // row only as far as the disc (at r_max 5, 16 of the square's 36 offsets).
+    // and each row only as far as the disc (at r_max 5, 16 of the square's 36 offsets).
     int reach = largest_odd_offset(min(frame.max_radius_pixels, r));
     if (ESTIMATOR == ESTIMATOR_HORIZON && r <= inner) reach = -1;
     int full = largest_odd_offset(frame.max_radius_pixels);
     ivec2 parity = (p ^ ivec2(frame.grid_phase, frame.grid_phase >> 1)) & 1;
     int first_y = INTERLEAVE ? first_interleaved_offset(full, reach, parity.y) : -reach;
     int step = INTERLEAVE ? 4 : 2;
-    float sum = 0.0, count = 0.0;
-    Horizon h = horizon_start(n);
     for (int oy = first_y; oy <= reach; oy += step) {
-        float row = float(abs(oy)) > r ? 0.0 : 1.0;
-        // The disc's half-width in this row, a little generous: `inside` is the exact test.
+        // The disc's half-width in this row, a little generous: grid_weights is the exact test.
         int row_reach = ESTIMATOR == ESTIMATOR_HORIZON
             ? min(reach, largest_odd_offset(sqrt(max(0.0, r * r - float(oy * oy))) + 1e-3))
             : reach;
         int first_x = INTERLEAVE ? first_interleaved_offset(full, row_reach, parity.x) : -row_reach;
         for (int ox = first_x; ox <= row_reach; ox += step) {
-            float inside, ring = 1.0;
-            if (ESTIMATOR == ESTIMATOR_PUBLISHED) {
-                inside = float(abs(ox)) > r ? 0.0 : row;
-            } else {
-                // The whole disc: the ring, and inside it the samples of the inner horizon.
-                float o2 = float(ox * ox + oy * oy);
-                inside = o2 <= r * r ? 1.0 : 0.0;
-                ring = o2 > inner * inner ? 1.0 : 0.0;
-            }
-            ao_sample(p + ivec2(ox, oy), inside, ring, extent, ray, pos, n, sum, count, h);
+            vec2 w = grid_weights(ox, oy, r, inner);
+            ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
         }
     }
     // Interleaved, the samples taken are a quarter of the pattern: the published average

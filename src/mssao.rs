@@ -34,7 +34,7 @@ use crate::frame::{FrameConstants, FrameInputs, LevelPush};
 #[cfg(feature = "harness")]
 use crate::gpu::GpuImage;
 use crate::gpu::{self, ImageAccess};
-use crate::passes::{self, Binding, EngineImage, Pass, ShaderVariant, Step};
+use crate::passes::{self, Binding, EngineImage, GridWalk, Pass, ShaderVariant, Step};
 use crate::settings::{level_extents, LevelChoice, Settings};
 use ash::vk;
 use resources::{ExtentResources, Pipelines};
@@ -258,6 +258,13 @@ impl Mssao {
         self.state.levels_dispatched
     }
 
+    #[cfg(feature = "harness")]
+    /// The coarse levels whose grid the last [`Mssao::record`] walked whole (bit i: level i),
+    /// for tests and the bench; the others were walked in bounded loops.
+    pub fn whole_grid_levels(&self) -> u32 {
+        self.state.whole_grid_levels
+    }
+
     /// The level count in use and why it was chosen.
     pub fn levels(&self) -> &LevelChoice {
         &self.levels
@@ -368,6 +375,30 @@ impl Mssao {
             + 1
     }
 
+    /// The coarse levels (bit i: level i) whose grid slot `slot` walks whole, unrolled over the
+    /// cap's pattern: those where some texel's radius reaches the cap at the nearest depth the
+    /// slot's previous frame measured (there bounded loops walk the whole pattern too, for that
+    /// texel and every texel that runs beside it in SIMD, at a loop's cost per offset). The
+    /// others walk loops bounded by each texel's radius, which then take fewer offsets than the
+    /// pattern holds. Every level when nothing was measured (as `levels_to_dispatch` dispatches
+    /// every level); none for an interleaved grid, whose texels each take a quarter of it. Both
+    /// walks give the same result.
+    fn levels_to_walk_whole(&self, slot: usize, inputs: &FrameInputs, constants: &FrameConstants) -> u32 {
+        let coarse_levels = 1..self.levels.count as usize;
+        if self.config.settings.interleave {
+            return 0;
+        }
+        let whole = |levels: &mut dyn Iterator<Item = usize>| levels.fold(0, |mask, level| mask | 1 << level);
+        if !self.state.depths_measured[slot] || inputs.previous_camera.is_none() {
+            return whole(&mut coarse_levels.into_iter());
+        }
+        let nearest = self.shared.level_depths(slot);
+        let reaches_cap = |level: &usize| {
+            nearest[*level].is_some_and(|d| constants.projected_radius(d, 1 << level) >= constants.max_radius_pixels)
+        };
+        whole(&mut coarse_levels.filter(reaches_cap))
+    }
+
     /// Records one frame into `cmd` (which must be in the recording state, outside a render
     /// pass). Barriers: the inputs are taken from their `last_access` to compute sampled
     /// reads and left in SHADER_READ_ONLY_OPTIMAL (compute, sampled read); the output is left in
@@ -386,6 +417,7 @@ impl Mssao {
         let constants = FrameConstants::new(&self.config.settings, extent, inputs, self.state.sequence())?;
         let slot_index = inputs.frame_index;
         let dispatched = self.levels_to_dispatch(slot_index, inputs, &constants);
+        let walk_whole = self.levels_to_walk_whole(slot_index, inputs, &constants);
         self.shared.reset_level_depths(slot_index);
         self.shared.write_constants(slot_index, &constants);
         self.write_inputs(slot_index, inputs);
@@ -419,12 +451,16 @@ impl Mssao {
         // The coarse levels no texel needs are not dispatched (levels_to_dispatch).
         let dispatched = dispatched as usize;
         let coarser = |level: usize| (level + 1 < dispatched).then(|| extents[level + 1]);
-        let order = passes::frame_order(levels, dispatched);
+        let walk = |level: usize| if walk_whole & 1 << level != 0 { GridWalk::Whole } else { GridWalk::Bounded };
+        let order = passes::frame_order(levels, dispatched, walk);
+        let whole_grid_levels = (order.iter())
+            .filter(|step| matches!(step, Step::CoarseAo(_, GridWalk::Whole)))
+            .fold(0u32, |mask, step| mask | 1 << step.level());
         for (i, &step) in order.iter().enumerate() {
             let level = step.level();
             let push = match step {
                 Step::Downsample(_) => LevelPush::downsample(level, extents[level], extents[level - 1]),
-                Step::CoarseAo(_) => LevelPush::ao(level, extents[level], None),
+                Step::CoarseAo(..) => LevelPush::ao(level, extents[level], None),
                 Step::CoarseLevel(_) | Step::Finest => LevelPush::ao(level, extents[level], coarser(level)),
             };
             run(step.pass(), level, push, i + 1 == order.len());
@@ -446,7 +482,7 @@ impl Mssao {
         let result = Output { image: output.image, view: output.view, access: self.config.output_access };
         self.resources.slots[slot_index].timed = timed;
         let temporal = self.config.settings.temporal_weight.is_some();
-        self.state.recorded(slot_index, temporal, dispatched as u32);
+        self.state.recorded(slot_index, temporal, dispatched as u32, whole_grid_levels);
         Ok(result)
     }
 

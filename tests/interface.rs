@@ -154,8 +154,11 @@ fn screaming_snake(camel: &str) -> String {
 #[test]
 fn specialisation_constant_ids_match_the_rust_constants() {
     let glsl = glsl_constant_ids();
-    let rust = rust_enum("src/passes/mod.rs", "pub enum Constant {", None);
-    assert_eq!(glsl, rust, "constant_id in glsl/ against Constant in src/passes/mod.rs");
+    let mut rust = rust_enum("src/passes/mod.rs", "pub enum Constant {", None);
+    let set_by_passes = rust_enum("src/passes/mod.rs", "pub enum PassConstant {", None);
+    assert!(rust.keys().all(|name| !set_by_passes.contains_key(name)), "a constant in both enums");
+    rust.extend(set_by_passes);
+    assert_eq!(glsl, rust, "constant_id in glsl/ against Constant and PassConstant in src/passes/mod.rs");
 }
 
 #[test]

@@ -433,6 +433,58 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
     }
 }
 
+/// The coarse AO pass walks a level's grid whole (unrolled over the cap's pattern) where the
+/// radius at the level's nearest depth reaches the cap, in loops bounded by each texel's radius
+/// elsewhere, and always bounded when interleaved (the CPU twin's choice); every level whole
+/// when nothing was measured. Both walks give the CPU reference's output, for both estimators
+/// and for the largest cap (offsets up to 7).
+#[test]
+fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_walks_agree() {
+    let (w, h) = (96, 64);
+    let (_, prims, eye, target) = scene::named_scenes().remove(4); // height field with sky
+    let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
+    let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+    let mut module = engine.module(occlusion_settings()).unwrap();
+    let (mut walked_whole, mut walked_bounded) = (false, false);
+    let configurations = [
+        (Estimator::Horizon, false, 5.0),
+        (Estimator::Published, false, 5.0),
+        (Estimator::Horizon, false, 8.0),
+        (Estimator::Horizon, true, 5.0),
+    ];
+    for (estimator, interleave, r_max) in configurations {
+        for radius in [2.0, 0.3] {
+            let mut s = Settings::preset(Preset::Medium, radius);
+            (s.estimator, s.interleave, s.r_max, s.temporal_weight, s.output) =
+                (estimator, interleave, r_max, None, OutputValue::Occlusion);
+            let case = format!("{estimator:?}, interleave {interleave}, r_max {r_max}, radius {radius}");
+            module.set_settings(s).unwrap();
+            let levels = module.levels().count;
+            let fc = engine.constants(&module, camera).unwrap();
+            let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
+            let coarse_levels = |count: u32| ((1u32 << count) - 1) & !1;
+            let from_cpu =
+                |out: Vec<f32>| out.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            engine.frame(&mut module, 0, camera, None).unwrap();
+            let unmeasured = if interleave { 0 } else { coarse_levels(levels) };
+            assert_eq!(module.whole_grid_levels(), unmeasured, "{case}: first frame");
+            let d_first = from_cpu(engine.read_output(&module).unwrap());
+            engine.frame(&mut module, 0, camera, Some(camera)).unwrap();
+            let dispatched = module.levels_dispatched();
+            let whole = reference::whole_grid_levels(&fc, &cpu.chain, dispatched);
+            assert_eq!(module.whole_grid_levels(), whole, "{case}: second frame");
+            walked_whole |= whole != 0;
+            walked_bounded |= !interleave && whole != coarse_levels(dispatched);
+            let d = from_cpu(engine.read_output(&module).unwrap());
+            let of = coarse_levels(dispatched);
+            eprintln!("{case}: levels walked whole {whole:#b} of {of:#b}; GPU - CPU {d_first} (first frame), {d}");
+            assert!(d_first <= 1e-3 && d <= 1e-3, "{case}: GPU and CPU reference differ by {d_first}, {d}");
+        }
+    }
+    assert!(walked_whole && walked_bounded, "the cases should walk some level of a plain grid each way");
+    common::finish(engine, module);
+}
+
 /// The rotations of any run of consecutive frames spread over the circle (the three-gap
 /// theorem for multiples of the golden angle): no gap between n of them exceeds 2.7 x 2 pi / n.
 #[test]

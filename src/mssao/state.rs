@@ -18,6 +18,8 @@ pub(super) struct FrameState {
     pub(super) depths_measured: Vec<bool>,
     /// Levels the last `record` dispatched.
     pub(super) levels_dispatched: u32,
+    /// The coarse levels whose grid the last `record` walked whole (bit i: level i).
+    pub(super) whole_grid_levels: u32,
 }
 
 impl FrameState {
@@ -30,6 +32,7 @@ impl FrameState {
             frames_recorded: 0,
             depths_measured: vec![false; frames_in_flight as usize],
             levels_dispatched: levels,
+            whole_grid_levels: 0,
         }
     }
 
@@ -50,14 +53,15 @@ impl FrameState {
         FrameSequence { history_valid: self.history_valid, number: self.frames_recorded }
     }
 
-    /// A frame was recorded in `slot`, dispatching `dispatched` levels, with the temporal filter
-    /// on or off: the history it wrote is read next.
-    pub(super) fn recorded(&mut self, slot: usize, temporal: bool, dispatched: u32) {
+    /// A frame was recorded in `slot`, dispatching `dispatched` levels (`whole_grid_levels`
+    /// walked whole), with the temporal filter on or off: the history it wrote is read next.
+    pub(super) fn recorded(&mut self, slot: usize, temporal: bool, dispatched: u32, whole_grid_levels: u32) {
         self.images_fresh = false;
         self.history_read = 1 - self.history_read;
         self.history_valid = temporal;
         self.frames_recorded = self.frames_recorded.wrapping_add(1);
         self.depths_measured[slot] = true;
         self.levels_dispatched = dispatched;
+        self.whole_grid_levels = whole_grid_levels;
     }
 }

@@ -22,5 +22,6 @@ pub static PASS: Pass = Pass {
         Writes(LevelAo(This)),
     ],
     specialization: &[Constant::Blur, Constant::Estimator, Constant::DepthPower, Constant::NormalPower],
+    pass_constants: &[],
     timing: "level",
 };

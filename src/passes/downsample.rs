@@ -6,7 +6,7 @@ use super::Binding::{self, Engine, Reads, Writes};
 use super::EngineImage::{Depth, Normal};
 use super::ModuleImage::Chain;
 use super::Relative::{Finer, This};
-use super::{Constant, Pass, RunsAt};
+use super::{Constant, Pass, PassConstant, RunsAt};
 
 /// The downsample writing level 1, from the engine's images.
 pub static FIRST: Pass = Pass {
@@ -16,7 +16,8 @@ pub static FIRST: Pass = Pass {
     // Both passes keep every binding: the SPIR-V uses those of both levels (Vulkan's static
     // use ignores specialisation). A stand-in fills the finer chain level here.
     bindings: BINDINGS,
-    specialization: &[Constant::NormalEncoding, Constant::FirstLevel],
+    specialization: &[Constant::NormalEncoding],
+    pass_constants: &[(PassConstant::FirstLevel, 1)],
     timing: "downsample",
 };
 
@@ -27,7 +28,8 @@ pub static DEEPER: Pass = Pass {
     runs_at: RunsAt::DeeperCoarseLevels,
     // The engine's images stay bound, unread.
     bindings: BINDINGS,
-    specialization: &[Constant::FirstLevel],
+    specialization: &[],
+    pass_constants: &[(PassConstant::FirstLevel, 0)],
     timing: "downsample",
 };
 

@@ -32,5 +32,6 @@ pub static PASS: Pass = Pass {
         Constant::NormalPower,
         Constant::FinestDirections,
     ],
+    pass_constants: &[],
     timing: "finest",
 };

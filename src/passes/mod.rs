@@ -7,7 +7,9 @@
 //! - its **bindings**, in binding order: the frame constants, the engine inputs it samples, the
 //!   module images it reads and writes (chain and AO of a level relative to the one it runs at,
 //!   history, output),
-//! - its **specialisation**: which of the shared specialisation constants its shader uses.
+//! - its **specialisation**: which of the shared specialisation constants its shader uses
+//!   (their values from the settings), and those it sets itself, where one shader makes two
+//!   passes.
 //!
 //! `Mssao` derives the rest from these declarations: the pipelines and their set layouts, the
 //! descriptor pool's exact size (one set per level the pass runs at, two where it binds a
@@ -16,7 +18,7 @@
 //! | pass | shader | reads | writes |
 //! |---|---|---|---|
 //! | [`downsample`] | `glsl/downsample.comp` | engine depth + normal (level 1, `FIRST`) or chain level i-1 (`DEEPER`) | chain level i |
-//! | [`coarse_ao`] | `glsl/coarse_ao.comp` | chain level i | raw AO of level i (in this frame's history image) |
+//! | [`coarse_ao`] | `glsl/coarse_ao.comp` | chain level i | raw AO of level i (in this frame's history image); its grid walked bounded (`BOUNDED`) or whole (`WHOLE_GRID`) |
 //! | [`coarse_level`] | `glsl/coarse_level.comp` | chain + raw AO of level i, chain + AO of level i+1 | AO of level i |
 //! | [`finest_level`] | `glsl/finest_level.comp` | engine depth + normal, chain + AO of level 1, history | output, history |
 //!
@@ -33,20 +35,27 @@ pub mod finest_level;
 use crate::error::Result;
 use crate::gpu::{ComputePipeline, ImageDescriptor};
 use crate::settings::{Estimator, Settings};
+pub use coarse_ao::GridWalk;
 use ash::vk;
 use std::ops::Range;
 
 /// Every pass, in the order their pipelines are created.
-pub static ALL: [&Pass; 5] =
-    [&downsample::FIRST, &downsample::DEEPER, &coarse_ao::PASS, &coarse_level::PASS, &finest_level::PASS];
+pub static ALL: [&Pass; 6] = [
+    &downsample::FIRST,
+    &downsample::DEEPER,
+    &coarse_ao::BOUNDED,
+    &coarse_ao::WHOLE_GRID,
+    &coarse_level::PASS,
+    &finest_level::PASS,
+];
 
 /// One dispatch of a frame: a pass at a level.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Step {
     /// Chain level `level` (1 or deeper) from the level below it.
     Downsample(usize),
-    /// Coarse level `level`'s AO on its grid (1 or deeper).
-    CoarseAo(usize),
+    /// Coarse level `level`'s AO on its grid (1 or deeper), walked as the second field says.
+    CoarseAo(usize, GridWalk),
     /// Coarse level `level` (1 or deeper): blur of its AO, upsample of the coarser level, combine.
     CoarseLevel(usize),
     /// The full-resolution level: AO, upsample of level 1, final combine, temporal filter.
@@ -58,7 +67,7 @@ impl Step {
     pub fn pass(self) -> &'static Pass {
         match self {
             Step::Downsample(level) => downsample::at(level),
-            Step::CoarseAo(_) => &coarse_ao::PASS,
+            Step::CoarseAo(_, walk) => coarse_ao::of(walk),
             Step::CoarseLevel(_) => &coarse_level::PASS,
             Step::Finest => &finest_level::PASS,
         }
@@ -67,7 +76,7 @@ impl Step {
     /// The level it runs at (0: full resolution).
     pub fn level(self) -> usize {
         match self {
-            Step::Downsample(level) | Step::CoarseAo(level) | Step::CoarseLevel(level) => level,
+            Step::Downsample(level) | Step::CoarseAo(level, _) | Step::CoarseLevel(level) => level,
             Step::Finest => 0,
         }
     }
@@ -77,14 +86,15 @@ impl Step {
 /// are computed (the coarser ones no texel reaches are left out, `Mssao::levels_dispatched`):
 /// the downsamples from level 1 to the coarsest, each reading the one before; the coarse levels
 /// from the coarsest dispatched one to level 1, each its AO and then its blur, which upsamples
-/// the one after; the finest level. Each pass's levels come from its [`RunsAt`].
-pub fn frame_order(levels: usize, dispatched: usize) -> Vec<Step> {
+/// the one after; the finest level. Each pass's levels come from its [`RunsAt`]; `walk` says
+/// how each coarse level's AO walks its grid.
+pub fn frame_order(levels: usize, dispatched: usize, walk: impl Fn(usize) -> GridWalk) -> Vec<Step> {
     let downsamples = [&downsample::FIRST, &downsample::DEEPER].into_iter().flat_map(|pass| pass.levels(levels));
     let coarse = coarse_level::PASS.levels(dispatched).rev();
     let finest = finest_level::PASS.levels(levels).map(|_| Step::Finest);
     downsamples
         .map(Step::Downsample)
-        .chain(coarse.flat_map(|level| [Step::CoarseAo(level), Step::CoarseLevel(level)]))
+        .chain(coarse.flat_map(|level| [Step::CoarseAo(level, walk(level)), Step::CoarseLevel(level)]))
         .chain(finest)
         .collect()
 }
@@ -99,8 +109,11 @@ pub struct Pass {
     pub runs_at: RunsAt,
     /// Binding `i` of its one descriptor set is `bindings[i]`.
     pub bindings: &'static [Binding],
-    /// The specialisation constants its shader reads (the others keep the shader's defaults).
+    /// The specialisation constants its shader reads whose values come from the settings.
     pub specialization: &'static [Constant],
+    /// The specialisation constants it sets itself, with their values (those it sets in
+    /// neither list keep the shader's defaults).
+    pub pass_constants: &'static [(PassConstant, u32)],
     /// Its name in [`crate::PassTiming`]: followed by the level where it runs at several.
     pub timing: &'static str,
 }
@@ -197,9 +210,6 @@ pub enum Constant {
     Temporal = 3,
     /// `ESTIMATOR`: [`Estimator`] as a number.
     Estimator = 4,
-    /// `FIRST_LEVEL` of `downsample.comp`: set by the pass, not the variant (whether it runs
-    /// at [`RunsAt::FirstCoarseLevel`]).
-    FirstLevel = 5,
     /// `INTERLEAVE`: 2x2 interleaved sampling of the coarse grid.
     Interleave = 6,
     /// `DEPTH_POWER`: t_z when both bilateral exponents are integers, else -1.
@@ -209,6 +219,38 @@ pub enum Constant {
     /// `FINEST_DIRECTIONS`: the horizon estimator's lines at the finest level
     /// ([`ShaderVariant::finest_directions`]).
     FinestDirections = 9,
+    /// `GRID_RADIUS2`: `r_max` squared, rounded down ([`ShaderVariant::grid_radius2`]).
+    GridRadius2 = 10,
+}
+
+/// The specialisation constants a pass sets itself, where one shader makes two passes; the
+/// discriminant is the `constant_id`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PassConstant {
+    /// `FIRST_LEVEL` of `downsample.comp`: 1 for the pass writing level 1 from the engine's
+    /// images.
+    FirstLevel = 5,
+    /// `WHOLE_GRID`: 1 for the coarse AO pass that walks the cap's whole pattern.
+    WholeGrid = 11,
+}
+
+impl Constant {
+    /// Its value under `variant` (booleans as 0 or 1).
+    fn value(self, variant: &ShaderVariant) -> u32 {
+        match self {
+            Constant::FinestSamples => variant.finest_samples,
+            Constant::NormalEncoding => variant.normal_encoding as u32,
+            Constant::Blur => u32::from(variant.blur),
+            Constant::Interleave => u32::from(variant.interleave),
+            // -1 as the shader's int.
+            Constant::DepthPower => variant.bilateral_powers.map_or(u32::MAX, |p| p[0]),
+            Constant::NormalPower => variant.bilateral_powers.map_or(u32::MAX, |p| p[1]),
+            Constant::Temporal => u32::from(variant.temporal),
+            Constant::Estimator => variant.estimator as u32,
+            Constant::FinestDirections => variant.finest_directions(),
+            Constant::GridRadius2 => variant.grid_radius2,
+        }
+    }
 }
 
 /// How the shaders decode the engine's normals (`NORMAL_ENCODING`).
@@ -252,6 +294,10 @@ pub struct ShaderVariant {
     pub temporal: bool,
     /// [`Settings::estimator`].
     pub estimator: Estimator,
+    /// [`Settings::r_max`] squared, rounded down (1 to 64): a grid offset o (integers) lies
+    /// within the cap where o . o (the horizon estimator's disc) or the larger of its squared
+    /// coordinates (the published square) is at most this.
+    pub grid_radius2: u32,
 }
 
 /// Both bilateral exponents, when both are integers (validated to lie in [0, 64]).
@@ -286,6 +332,7 @@ impl ShaderVariant {
             bilateral_powers: bilateral_powers(settings),
             temporal: settings.temporal_weight.is_some(),
             estimator: settings.estimator,
+            grid_radius2: (settings.r_max * settings.r_max) as u32,
         }
     }
 }
@@ -305,8 +352,9 @@ impl Pass {
         variant: &ShaderVariant,
     ) -> Result<ComputePipeline> {
         let bindings: Vec<_> = self.bindings.iter().map(|&b| (b.descriptor_type(), 1)).collect();
+        let from_variant = self.specialization.iter().map(|&c| (c as u32, c.value(variant)));
         let constants: Vec<(u32, u32)> =
-            self.specialization.iter().map(|&c| (c as u32, self.constant(c, variant))).collect();
+            from_variant.chain(self.pass_constants.iter().map(|&(c, value)| (c as u32, value))).collect();
         ComputePipeline::new(
             device,
             self.shader,
@@ -315,23 +363,6 @@ impl Pass {
             Some(sampler),
             &constants,
         )
-    }
-
-    /// The value of one of its specialisation constants under `variant` (booleans as 0 or 1).
-    fn constant(&self, constant: Constant, variant: &ShaderVariant) -> u32 {
-        match constant {
-            Constant::FinestSamples => variant.finest_samples,
-            Constant::NormalEncoding => variant.normal_encoding as u32,
-            Constant::Blur => u32::from(variant.blur),
-            Constant::Interleave => u32::from(variant.interleave),
-            // -1 as the shader's int.
-            Constant::DepthPower => variant.bilateral_powers.map_or(u32::MAX, |p| p[0]),
-            Constant::NormalPower => variant.bilateral_powers.map_or(u32::MAX, |p| p[1]),
-            Constant::Temporal => u32::from(variant.temporal),
-            Constant::Estimator => variant.estimator as u32,
-            Constant::FirstLevel => u32::from(self.runs_at == RunsAt::FirstCoarseLevel),
-            Constant::FinestDirections => variant.finest_directions(),
-        }
     }
 
     /// The levels it is dispatched at, for a module of `levels` levels.
@@ -423,7 +454,7 @@ pub(crate) fn sampled(binding: usize, view: vk::ImageView) -> ImageDescriptor {
     }
 }
 
-/// Dispatches of one frame: each pass once per level it runs at.
+/// Dispatches of a frame with every level.
 pub(crate) fn dispatches_per_frame(levels: usize) -> usize {
-    ALL.iter().map(|p| p.levels(levels).len()).sum()
+    frame_order(levels, levels, |_| GridWalk::Bounded).len()
 }

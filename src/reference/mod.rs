@@ -209,12 +209,28 @@ impl Precision {
 /// `Mssao::levels_to_dispatch`): level 1 onwards while the radius at the level's nearest
 /// depth reaches half a texel.
 pub fn levels_to_dispatch(fc: &CpuFrame, chain: &[ChainLevel]) -> u32 {
-    let nearest = |level: &ChainLevel| level.depth.iter().copied().filter(|&d| d > 0.0).reduce(f32::min);
     let reached = chain
         .iter()
-        .take_while(|level| nearest(level).is_some_and(|d| fc.constants.projected_radius(d, level.scale) >= 0.5))
+        .take_while(|level| nearest_depth(level).is_some_and(|d| fc.constants.projected_radius(d, level.scale) >= 0.5))
         .count();
     reached as u32 + 1
+}
+
+/// The coarse levels (bit i: level i) of the first `dispatched` whose grid the module walks
+/// whole in a frame whose slot's previous frame had `chain` (twin of `Mssao::grid_walk`): those
+/// where the radius at the level's nearest depth reaches the cap, none when interleaved.
+pub fn whole_grid_levels(fc: &CpuFrame, chain: &[ChainLevel], dispatched: u32) -> u32 {
+    let r_max = fc.constants.max_radius_pixels;
+    let reaches_cap = |level: &ChainLevel| {
+        nearest_depth(level).is_some_and(|d| fc.constants.projected_radius(d, level.scale) >= r_max)
+    };
+    (chain.iter().enumerate().take(dispatched as usize - 1))
+        .filter(|&(_, level)| !fc.variant.interleave && reaches_cap(level))
+        .fold(0, |mask, (i, _)| mask | 1 << (i + 1))
+}
+
+fn nearest_depth(level: &ChainLevel) -> Option<f32> {
+    level.depth.iter().copied().filter(|&d| d > 0.0).reduce(f32::min)
 }
 
 /// One whole frame on the CPU as the module computes it (f16 storage): downsample, coarse
@@ -238,7 +254,8 @@ pub fn run_frame_at(
     let mut raw_ao = Vec::new();
     let mut result = None;
     // Every level is computed: those the module leaves out add exactly nothing.
-    for step in crate::passes::frame_order(levels as usize, levels as usize) {
+    // Either walk of the grid takes the same samples (coarse_ao.comp); ao_grid is both.
+    for step in crate::passes::frame_order(levels as usize, levels as usize, |_| crate::passes::GridWalk::Bounded) {
         match step {
             Step::Downsample(level) => {
                 let next = match chain.last() {
@@ -248,7 +265,7 @@ pub fn run_frame_at(
                 debug_assert_eq!(next.scale, 1 << level);
                 chain.push(next);
             }
-            Step::CoarseAo(level) => raw_ao = coarse_ao(precision, fc, &chain[level - 1]),
+            Step::CoarseAo(level, _) => raw_ao = coarse_ao(precision, fc, &chain[level - 1]),
             Step::CoarseLevel(level) => {
                 let i = level - 1;
                 let coarser = chain.get(i + 1).map(|c| (c, level_ao[i + 1].as_slice()));
