@@ -212,28 +212,29 @@ impl Default for Settings {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Preset {
-    /// 5 levels, `r_max` 5, interleaved, no finest samples (the full-resolution level only
-    /// upsamples), the published estimator: 0.067 / 0.132 / 0.081 (0.078 / 0.135 / 0.083) at
-    /// 0.55-0.8x the time of Blizzard with 8 samples, which it beats on the atrium and Crytek
-    /// (0.079 / 0.137 / 0.073), not on Dabrovic.
+    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 4, not interleaved, the
+    /// horizon estimator, no finest samples (the full-resolution level only upsamples): 0.067 /
+    /// 0.125 / 0.062 (0.076 / 0.134 / 0.070), more accurate than Blizzard with 8 samples (0.079
+    /// / 0.137 / 0.073) in 0.6-0.72x its time (0.77-0.99x at 512x512). `r_max` 4 is the
+    /// smallest cap whose ring at the capped levels (beyond half the finer level's radius, 2
+    /// texels) holds grid offsets: 8 of its 12; at 3 the ring holds none.
     Low,
-    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 5, not interleaved, the
-    /// horizon estimator, no finest samples: 0.064 / 0.121 / 0.060 (0.074 / 0.128 / 0.068), at
-    /// 0.9-1.15x Blizzard 8's time. Each texel's octants take its whole disc (16 samples),
-    /// where an interleaved quarter leaves most octants one sample or none (the horizon
-    /// estimator's interleaving bias; with `interleave` the same settings give 0.075 / 0.140 /
-    /// 0.070). Level 1's ring then starts at the receiver; 2 or 4 finest samples (1 or 2
-    /// lines) measured less accurate on all three scenes at 1024x1024. Geometry one to three
-    /// texels wide reaches it only through level 1: on the evaluation's thin railings it
+    /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.064 / 0.121 /
+    /// 0.060 (0.074 / 0.128 / 0.068), at 0.69-0.75x Blizzard 8's time (0.85-0.95x at 512x512).
+    /// In both each texel's octants take its whole disc, where an interleaved quarter leaves
+    /// most octants one sample or none (the horizon estimator's interleaving bias; with
+    /// `interleave` Medium's settings give 0.075 / 0.140 / 0.070). With no finest samples
+    /// level 1's ring starts at the receiver; 2 or 4 finest samples (1 or 2 lines) measured
+    /// less accurate on all three scenes at 1024x1024. Geometry one to three texels wide
+    /// reaches them only through level 1: on the evaluation's thin railings Medium
     /// over-occludes more than the published estimator with 4 finest samples, Medium until
     /// 2026-12-19 (docs/evaluation.md, "Thin geometry").
     Medium,
     /// The levels the radius reaches, `r_max` 8, interleaved, the horizon estimator with 16
     /// finest samples (4 lines of 4 steps): 0.062 / 0.112 / 0.055 (0.065 / 0.115 / 0.054). Its
     /// levels add their own rings, so a level the radius does not reach adds nothing and one it
-    /// does is never left out, at any resolution or radius. (The published estimator re-counts
-    /// occluders at every extra level, so Low keeps 5.) The grid's choice and the finest lines:
-    /// docs/estimators.md.
+    /// does is never left out, at any resolution or radius. The grid's choice and the finest
+    /// lines: docs/estimators.md.
     High,
     /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.111 / 0.052 (0.060 / 0.112
     /// / 0.050), below every peer configuration of the evaluation on the three scenes (HBAO with
@@ -276,7 +277,7 @@ impl Settings {
     /// The settings of a preset for a scene whose radius of influence is `radius` units.
     pub fn preset(preset: Preset, radius: f32) -> Self {
         let (levels, r_max, finest_samples, interleave, estimator) = match preset {
-            Preset::Low => (Levels::Fixed(5), 5.0, 0, true, Estimator::Published),
+            Preset::Low => (Levels::AsNeeded, 4.0, 0, false, Estimator::Horizon),
             Preset::Medium => (Levels::AsNeeded, 5.0, 0, false, Estimator::Horizon),
             Preset::High => (Levels::AsNeeded, 8.0, 16, true, Estimator::Horizon),
             Preset::Ultra => (Levels::AsNeeded, 8.0, 128, true, Estimator::Horizon),

@@ -351,10 +351,10 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         s
     };
     out.push(("levels 5, interleaved".into(), interleaved));
-    // (The preset Low is 5 levels, interleaved, r_max 5 with no finest samples; the published
-    // Medium before 2026-12-19 was r_max 8 with 4.)
+    // (Until 2026-12-19 the preset Low was 5 levels, interleaved, r_max 5 with no finest
+    // samples, and Medium r_max 8 with 4.)
     for (levels, r_max, finest_samples) in
-        [(5, 5.0, 8), (6, 5.0, 8), (5, 8.0, 8), (5, 5.0, 4), (4, 5.0, 4), (5, 8.0, 0)]
+        [(5, 5.0, 8), (6, 5.0, 8), (5, 8.0, 8), (5, 5.0, 4), (4, 5.0, 4), (5, 8.0, 0), (5, 5.0, 0)]
     {
         let settings = {
             let mut s = interleaved;
@@ -389,6 +389,16 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             let lace = if interleave { ", interleaved" } else { "" };
             out.push((format!("{name}as needed, r_max {r_max}, {finest_samples} finest{lace}"), settings));
         }
+    }
+    // Low's and Medium's grids without the coarse levels' blur.
+    for r_max in [4.0, 5.0] {
+        let settings = {
+            let mut s = base;
+            (s.levels, s.estimator, s.r_max, s.finest_samples, s.interleave, s.blur) =
+                (Levels::AsNeeded, Estimator::Horizon, r_max, 0, false, false);
+            s
+        };
+        out.push((format!("horizon, as needed, r_max {r_max}, 0 finest, no blur"), settings));
     }
     // The horizon estimator (Settings::estimator) beside the published default.
     let horizon = {
