@@ -384,19 +384,17 @@ impl Mssao {
     /// every level); none for an interleaved grid, whose texels each take a quarter of it. Both
     /// walks give the same result.
     fn levels_to_walk_whole(&self, slot: usize, inputs: &FrameInputs, constants: &FrameConstants) -> u32 {
-        let coarse_levels = 1..self.levels.count as usize;
         if self.config.settings.interleave {
             return 0;
         }
-        let whole = |levels: &mut dyn Iterator<Item = usize>| levels.fold(0, |mask, level| mask | 1 << level);
-        if !self.state.depths_measured[slot] || inputs.previous_camera.is_none() {
-            return whole(&mut coarse_levels.into_iter());
-        }
+        let measured = self.state.depths_measured[slot] && inputs.previous_camera.is_some();
         let nearest = self.shared.level_depths(slot);
-        let reaches_cap = |level: &usize| {
-            nearest[*level].is_some_and(|d| constants.projected_radius(d, 1 << level) >= constants.max_radius_pixels)
+        let reaches_cap = |level: usize| {
+            nearest[level].is_some_and(|d| constants.projected_radius(d, 1 << level) >= constants.max_radius_pixels)
         };
-        whole(&mut coarse_levels.filter(reaches_cap))
+        (1..self.levels.count as usize)
+            .filter(|&level| !measured || reaches_cap(level))
+            .fold(0, |mask, level| mask | 1 << level)
     }
 
     /// Records one frame into `cmd` (which must be in the recording state, outside a render
