@@ -128,7 +128,9 @@ fn samples_per_pixel(
             for x in 0..next.width as i32 {
                 let i = (y as u32 * next.width + x as u32) as usize;
                 let (d, n) = (next.depth[i], reference::decode_normal(next.normal[i]));
-                required += f64::from(reference::ao_grid(fc, &next, [x, y], d, n)[1]);
+                let taken = reference::ao_grid(fc, &next, [x, y], d, n)[1];
+                required += f64::from(taken);
+                reaches |= taken > 0.0;
                 if d != 0.0 {
                     // The bounded loops walk the texel's grid offsets up to its radius, as
                     // glsl/level_ao.glsl bounds them: the horizon estimator's rows only
@@ -136,7 +138,6 @@ fn samples_per_pixel(
                     // the cap's pattern (the radius r_max).
                     let whole = whole_grid_levels & 1 << level != 0;
                     let r = reference::projected_radius(fc, d, next.scale);
-                    reaches |= r >= 1.0;
                     let horizon = settings.estimator == Estimator::Horizon;
                     let inner = reference::ring_inner_radius(fc, d, next.scale);
                     let walks = |o: [i32; 2]| {

@@ -356,20 +356,21 @@ impl Mssao {
     }
 
     /// The levels to dispatch in slot `slot`: a coarse level only where some texel's radius can
-    /// reach a sample there, judged at the nearest depth the slot's previous frame measured
-    /// (`frames_in_flight` frames ago) with a factor of two to spare (half a texel), so that
-    /// the camera may come twice as close in that time; a level that no texel reaches adds
-    /// exactly nothing (its AO and count are 0). All levels on a camera cut, after a change of
-    /// settings or extent, or before the slot has measured.
+    /// reach a sample there (`Estimator::first_sample_radius`), judged at the nearest depth the
+    /// slot's previous frame measured (`frames_in_flight` frames ago) with a factor of two to
+    /// spare, so that the camera may come twice as close in that time; a level that no texel
+    /// reaches adds exactly nothing (its AO and count are 0). All levels on a camera cut, after
+    /// a change of settings or extent, or before the slot has measured.
     fn levels_to_dispatch(&self, slot: usize, inputs: &FrameInputs, constants: &FrameConstants) -> u32 {
         let levels = self.levels.count;
         if !self.state.depths_measured[slot] || inputs.previous_camera.is_none() {
             return levels;
         }
         let nearest = self.shared.level_depths(slot);
+        let spared = 0.5 * self.config.settings.estimator.first_sample_radius();
         (1..levels)
             .take_while(|&level| {
-                nearest[level as usize].is_some_and(|d| constants.projected_radius(d, 1 << level) >= 0.5)
+                nearest[level as usize].is_some_and(|d| constants.projected_radius(d, 1 << level) >= spared)
             })
             .count() as u32
             + 1

@@ -63,6 +63,19 @@ pub enum Estimator {
     Horizon,
 }
 
+impl Estimator {
+    /// The smallest projected radius, in texels of a coarse level, at which a texel's grid
+    /// there holds a sample: the grid's offsets are odd, so the nearest are the diagonal (1, 1)
+    /// ones, inside the published square of half-width 1 and the horizon disc of radius
+    /// sqrt(2). Below it the level adds exactly nothing to the texel.
+    pub(crate) fn first_sample_radius(self) -> f32 {
+        match self {
+            Estimator::Published => 1.0,
+            Estimator::Horizon => std::f32::consts::SQRT_2,
+        }
+    }
+}
+
 impl std::str::FromStr for Estimator {
     type Err = crate::Error;
 

@@ -348,39 +348,47 @@ fn rotated_samples_follow_the_reference(interleave: bool, estimator: Estimator) 
 }
 
 /// Coarse levels that no texel's radius reaches are not dispatched from the slot's second frame
-/// on, the output is exactly what every level gives (they add nothing), and a camera cut
-/// dispatches every level again.
+/// on (for either estimator: the published square holds a sample from a radius of 1 texel,
+/// the horizon disc from sqrt(2)), the output is exactly what every level gives (they add
+/// nothing), and a camera cut dispatches every level again.
 #[test]
 fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     let (w, h) = (96, 64);
     let (_, prims, eye, target) = scene::named_scenes().remove(4); // height field with sky
     let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
     let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
-    let settings = {
-        let mut s = Settings::default();
-        s.radius = 0.3;
-        s.temporal_weight = None;
-        s.output = OutputValue::Occlusion;
-        s
-    };
-    let mut module = engine.module(settings).unwrap();
-    let levels = module.levels().count;
-    engine.frame(&mut module, 0, camera, None).unwrap();
-    assert_eq!(module.levels_dispatched(), levels, "the first frame dispatches every level");
-    let every_level = engine.read_output(&module).unwrap();
+    let mut module = engine.module(occlusion_settings()).unwrap();
+    let mut dispatched = Vec::new();
+    for estimator in [Estimator::Published, Estimator::Horizon] {
+        let settings = {
+            let mut s = occlusion_settings();
+            (s.radius, s.estimator) = (0.3, estimator);
+            s
+        };
+        module.set_settings(settings).unwrap();
+        let levels = module.levels().count;
+        engine.frame(&mut module, 0, camera, None).unwrap();
+        assert_eq!(module.levels_dispatched(), levels, "{estimator:?}: the first frame dispatches every level");
+        let every_level = engine.read_output(&module).unwrap();
 
-    let fc = engine.constants(&module, camera).unwrap();
-    let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
-    let expected = reference::levels_to_dispatch(&fc, &cpu.chain);
-    assert!(1 < expected && expected < levels, "the scene should leave some levels out: {expected} of {levels}");
-    engine.frame(&mut module, 0, camera, Some(camera)).unwrap();
-    assert_eq!(module.levels_dispatched(), expected);
-    let fewer = engine.read_output(&module).unwrap();
-    let d = every_level.iter().zip(&fewer).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-    assert_eq!(d, 0.0, "leaving out {} of {levels} levels changed the output", levels - expected);
+        let fc = engine.constants(&module, camera).unwrap();
+        let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
+        let expected = reference::levels_to_dispatch(&fc, &cpu.chain);
+        assert!(
+            1 < expected && expected < levels,
+            "{estimator:?}: the scene should leave some levels out: {expected} of {levels}"
+        );
+        engine.frame(&mut module, 0, camera, Some(camera)).unwrap();
+        assert_eq!(module.levels_dispatched(), expected, "{estimator:?}");
+        let fewer = engine.read_output(&module).unwrap();
+        let d = every_level.iter().zip(&fewer).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        assert_eq!(d, 0.0, "{estimator:?}: leaving out {} of {levels} levels changed the output", levels - expected);
+        dispatched.push(expected);
 
-    engine.frame(&mut module, 0, camera, None).unwrap();
-    assert_eq!(module.levels_dispatched(), levels, "a cut dispatches every level");
+        engine.frame(&mut module, 0, camera, None).unwrap();
+        assert_eq!(module.levels_dispatched(), levels, "{estimator:?}: a cut dispatches every level");
+    }
+    eprintln!("levels dispatched at radius 0.3 (published, horizon): {dispatched:?}");
     common::finish(engine, module);
 }
 

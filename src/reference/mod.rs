@@ -207,11 +207,14 @@ impl Precision {
 
 /// The levels the module dispatches in a frame whose slot's previous frame had `chain` (twin of
 /// `Mssao::levels_to_dispatch`): level 1 onwards while the radius at the level's nearest
-/// depth reaches half a texel.
+/// depth reaches half the radius at which the level's grid holds a sample.
 pub fn levels_to_dispatch(fc: &CpuFrame, chain: &[ChainLevel]) -> u32 {
+    let spared = 0.5 * fc.variant.estimator.first_sample_radius();
     let reached = chain
         .iter()
-        .take_while(|level| nearest_depth(level).is_some_and(|d| fc.constants.projected_radius(d, level.scale) >= 0.5))
+        .take_while(|level| {
+            nearest_depth(level).is_some_and(|d| fc.constants.projected_radius(d, level.scale) >= spared)
+        })
         .count();
     reached as u32 + 1
 }
