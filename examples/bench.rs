@@ -49,6 +49,9 @@ struct Args {
     /// Interleaved sampling at the coarse levels (`Settings::interleave`).
     #[arg(long)]
     interleave: bool,
+    /// Turn the coarse levels' 3x3 bilateral blur off (`Settings::blur`).
+    #[arg(long)]
+    no_blur: bool,
     /// Finest samples instead of the preset's (0 to 32).
     #[arg(long)]
     finest_samples: Option<u32>,
@@ -194,6 +197,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             s.temporal_weight = None;
         }
         s.interleave |= args.interleave;
+        s.blur &= !args.no_blur;
         s.estimator = estimator.unwrap_or(s.estimator);
         s.history_taps = history_taps;
         s.finest_samples = args.finest_samples.unwrap_or(s.finest_samples);
@@ -272,7 +276,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(path) = args.json {
         // What every case ran with but its radius.
         let used = settings_for(1.0);
-        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": format!("{:?}", used.estimator), "temporal": !args.no_temporal, "history_taps": args.history_taps, "interleave": used.interleave, "finest_samples": used.finest_samples, "r_max": used.r_max, "cases": results });
+        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": format!("{:?}", used.estimator), "temporal": !args.no_temporal, "history_taps": args.history_taps, "interleave": used.interleave, "blur": used.blur, "finest_samples": used.finest_samples, "r_max": used.r_max, "cases": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }
