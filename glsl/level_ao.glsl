@@ -158,6 +158,10 @@ vec2 grid_weights(int ox, int oy, float r, float inner) {
     return vec2(r > inner && o2 <= r * r ? 1.0 : 0.0, o2 > inner * inner ? 1.0 : 0.0);
 }
 
+// The largest odd offset within the largest r_max (settings::MAX_R_MAX, 8; tests/interface.rs
+// checks the two agree): the whole walk's bound.
+const int GRID_MAX_OFFSET = 7;
+
 // Whether grid offset (ox, oy) lies in the cap's pattern (GRID_RADIUS2), which no texel's
 // radius exceeds.
 bool in_grid_pattern(int ox, int oy) {
@@ -182,9 +186,8 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     float sum = 0.0, count = 0.0;
     Horizon h = horizon_start(n);
     if (WHOLE_GRID && !INTERLEAVE) {
-        // r_max <= 8: offsets up to 7.
-        [[unroll]] for (int oy = -7; oy <= 7; oy += 2) {
-            [[unroll]] for (int ox = -7; ox <= 7; ox += 2) {
+        [[unroll]] for (int oy = -GRID_MAX_OFFSET; oy <= GRID_MAX_OFFSET; oy += 2) {
+            [[unroll]] for (int ox = -GRID_MAX_OFFSET; ox <= GRID_MAX_OFFSET; ox += 2) {
                 if (!in_grid_pattern(ox, oy)) continue;
                 vec2 w = grid_weights(ox, oy, r, inner);
                 ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);

@@ -381,9 +381,9 @@ impl Mssao {
     /// slot's previous frame measured (there bounded loops walk the whole pattern too, for that
     /// texel and every texel that runs beside it in SIMD, at a loop's cost per offset). The
     /// others walk loops bounded by each texel's radius, which then take fewer offsets than the
-    /// pattern holds. Every level when nothing was measured (as `levels_to_dispatch` dispatches
-    /// every level); none for an interleaved grid, whose texels each take a quarter of it. Both
-    /// walks give the same result.
+    /// pattern holds. Every level when nothing was measured and on a camera cut (as
+    /// `levels_to_dispatch` dispatches every level); none for an interleaved grid, whose texels
+    /// each take a quarter of it. Both walks give the same result.
     fn levels_to_walk_whole(&self, slot: usize, inputs: &FrameInputs, constants: &FrameConstants) -> u32 {
         if self.config.settings.interleave {
             return 0;

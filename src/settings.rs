@@ -44,6 +44,10 @@ pub enum NormalSpace {
     World,
 }
 
+/// The largest [`Settings::r_max`]: the coarse grid's whole walk (`glsl/level_ao.glsl`) unrolls
+/// the odd offsets up to 7.
+pub const MAX_R_MAX: f32 = 8.0;
+
 /// How each level turns its samples into occlusion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -135,7 +139,7 @@ pub struct Settings {
     pub estimator: Estimator,
     /// `d_max`: the world-space radius of influence, in scene units (> 0).
     pub radius: f32,
-    /// `r_max`: cap of the projected radius in texels of each level, in [1, 8].
+    /// `r_max`: cap of the projected radius in texels of each level, in [1, [`MAX_R_MAX`]].
     pub r_max: f32,
     /// `d_threshold` of the downsample, in units of `radius`: children whose eye depths span
     /// more than `depth_threshold * radius` are not averaged (published: 1 at a radius of 1).
@@ -218,8 +222,8 @@ impl Default for Settings {
 /// Quality presets: each is [`Settings::default`] with other levels, samples, sampling and
 /// estimator, chosen from the measured Pareto front of `examples/evaluate` on the built-in
 /// atrium, Crytek and Dabrovic Sponza at 512x512 and 1024x1024 (lavapipe; docs/evaluation.md
-/// has the tables). Each step is more accurate than the one below it on all three scenes at
-/// both sizes. RMSE below is against ray-traced ground truth at 1024x1024 (atrium / Crytek /
+/// has the tables). Each preset is more accurate than the cheaper one before it on all three
+/// scenes at both sizes. RMSE below is against ray-traced ground truth at 1024x1024 (atrium / Crytek /
 /// Dabrovic; 512x512 in brackets), single frames; the published parameters give 0.063 / 0.132
 /// / 0.082.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -229,8 +233,8 @@ pub enum Preset {
     /// horizon estimator, no finest samples (the full-resolution level only upsamples): 0.067 /
     /// 0.125 / 0.062 (0.076 / 0.134 / 0.070), more accurate than Blizzard with 8 samples (0.079
     /// / 0.137 / 0.073) in 0.6-0.72x its time (0.77-0.99x at 512x512). `r_max` 4 is the
-    /// smallest cap whose ring at the capped levels (beyond half the finer level's radius, 2
-    /// texels) holds grid offsets: 8 of its 12; at 3 the ring holds none.
+    /// smallest integer cap whose ring at the capped levels (beyond half the finer level's
+    /// radius, 2 texels) holds grid offsets: 8 of its 12; at 3 the ring holds none.
     Low,
     /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.064 / 0.121 /
     /// 0.060 (0.074 / 0.128 / 0.068), at 0.69-0.75x Blizzard 8's time (0.85-0.95x at 512x512).
@@ -251,7 +255,7 @@ pub enum Preset {
     High,
     /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.111 / 0.052 (0.060 / 0.112
     /// / 0.050), below every peer configuration of the evaluation on the three scenes (HBAO with
-    /// 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.6-0.85x its time. Along its lines
+    /// 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.66-0.78x its time. Along its lines
     /// more samples only refine the integral.
     Ultra,
 }
@@ -318,7 +322,7 @@ impl Settings {
             Levels::Fixed(_) | Levels::AsNeeded => {}
         }
         check("radius", self.radius, self.radius > 0.0, "a finite radius > 0 scene units")?;
-        check("r_max", self.r_max, (1.0..=8.0).contains(&self.r_max), "1 to 8 texels")?;
+        check("r_max", self.r_max, (1.0..=MAX_R_MAX).contains(&self.r_max), "1 to 8 texels")?;
         check("depth_threshold", self.depth_threshold, self.depth_threshold >= 0.0, ">= 0")?;
         let most = if self.estimator == Estimator::Horizon { 128 } else { 32 };
         if self.finest_samples > most || (self.finest_samples == 0 && self.levels == Levels::Fixed(1)) {

@@ -179,3 +179,22 @@ fn named_glsl_values_match_the_rust_enums() {
     assert_eq!(named("NORMAL_ENCODING_"), encodings, "NORMAL_ENCODING_* against NormalEncoding");
     assert!(!encodings.is_empty());
 }
+
+/// The whole-grid walk's unrolled bound is the largest odd offset the largest `r_max` allows,
+/// so that raising the validated range cannot silently drop offsets.
+#[test]
+fn the_whole_grid_walk_covers_the_largest_cap() {
+    let source = read("glsl/level_ao.glsl");
+    let bound: i32 = source
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("const int GRID_MAX_OFFSET = "))
+        .expect("GRID_MAX_OFFSET in glsl/level_ao.glsl")
+        .trim_end_matches(';')
+        .parse()
+        .unwrap();
+    let largest = mssao::settings::MAX_R_MAX as i32;
+    assert_eq!(bound, largest - (1 - (largest & 1)), "GRID_MAX_OFFSET against settings::MAX_R_MAX");
+    let mut s = mssao::Settings::default();
+    s.r_max = mssao::settings::MAX_R_MAX + 0.5;
+    assert!(s.validate().is_err(), "r_max beyond MAX_R_MAX must be refused");
+}

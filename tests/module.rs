@@ -392,7 +392,7 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     common::finish(engine, module);
 }
 
-/// Medium, High and Ultra take their levels from the view: at twice the resolution the same
+/// Every preset takes its levels from the view: at twice the resolution the same
 /// radius projects to twice the texels and the module dispatches one level more (the CPU twin's
 /// count at both sizes), more than a fixed count of 6 would allow, and the output is the CPU
 /// reference's with every level the extent allows.
@@ -409,8 +409,8 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
             s.output = OutputValue::Occlusion;
             s
         };
-        let mut module = engine.module(horizon_preset(Preset::Medium)).unwrap();
-        for preset in [Preset::Medium, Preset::High, Preset::Ultra] {
+        let mut module = engine.module(horizon_preset(Preset::Low)).unwrap();
+        for preset in Preset::ALL {
             module.set_settings(horizon_preset(preset)).unwrap();
             let levels = module.levels().count;
             assert_eq!(
@@ -434,18 +434,21 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
         }
         common::finish(engine, module);
     }
-    eprintln!("levels dispatched (Medium, High, Ultra at 96x64, then at 192x128): {dispatched:?}");
-    for (i, preset) in ["Medium", "High", "Ultra"].iter().enumerate() {
-        assert_eq!(dispatched[i + 3], dispatched[i] + 1, "{preset}: twice the resolution, one level more");
-        assert!(dispatched[i + 3] > 6, "{preset}: the radius should reach more levels than a fixed 6: {dispatched:?}");
+    eprintln!("levels dispatched (Low, Medium, High, Ultra at 96x64, then at 192x128): {dispatched:?}");
+    let presets = Preset::ALL.len();
+    for (i, preset) in Preset::ALL.iter().enumerate() {
+        let (small, large) = (dispatched[i], dispatched[i + presets]);
+        assert_eq!(large, small + 1, "{preset:?}: twice the resolution, one level more");
+        assert!(large > 6, "{preset:?}: the radius should reach more levels than a fixed 6: {dispatched:?}");
     }
 }
 
 /// The coarse AO pass walks a level's grid whole (unrolled over the cap's pattern) where the
 /// radius at the level's nearest depth reaches the cap, in loops bounded by each texel's radius
 /// elsewhere, and always bounded when interleaved (the CPU twin's choice); every level whole
-/// when nothing was measured. Both walks give the CPU reference's output, for both estimators
-/// and for the largest cap (offsets up to 7).
+/// when nothing was measured. Both walks give the CPU reference's output and exactly each
+/// other's (the first frame walks every level whole, the second mixes the walks), for both
+/// estimators at `r_max` 5 and 8 (offsets up to 7) and for an interleaved grid.
 #[test]
 fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_walks_agree() {
     let (w, h) = (96, 64);
@@ -458,6 +461,7 @@ fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_wal
         (Estimator::Horizon, false, 5.0),
         (Estimator::Published, false, 5.0),
         (Estimator::Horizon, false, 8.0),
+        (Estimator::Published, false, 8.0),
         (Estimator::Horizon, true, 5.0),
     ];
     for (estimator, interleave, r_max) in configurations {
@@ -476,17 +480,21 @@ fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_wal
             engine.frame(&mut module, 0, camera, None).unwrap();
             let unmeasured = if interleave { 0 } else { coarse_levels(levels) };
             assert_eq!(module.whole_grid_levels(), unmeasured, "{case}: first frame");
-            let d_first = from_cpu(engine.read_output(&module).unwrap());
+            let first = engine.read_output(&module).unwrap();
+            let d_first = from_cpu(first.clone());
             engine.frame(&mut module, 0, camera, Some(camera)).unwrap();
             let dispatched = module.levels_dispatched();
             let whole = reference::whole_grid_levels(&fc, &cpu.chain, dispatched);
             assert_eq!(module.whole_grid_levels(), whole, "{case}: second frame");
             walked_whole |= whole != 0;
             walked_bounded |= !interleave && whole != coarse_levels(dispatched);
-            let d = from_cpu(engine.read_output(&module).unwrap());
+            let second = engine.read_output(&module).unwrap();
+            let between = first.iter().zip(&second).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            let d = from_cpu(second);
             let of = coarse_levels(dispatched);
             eprintln!("{case}: levels walked whole {whole:#b} of {of:#b}; GPU - CPU {d_first} (first frame), {d}");
             assert!(d_first <= 1e-3 && d <= 1e-3, "{case}: GPU and CPU reference differ by {d_first}, {d}");
+            assert_eq!(between, 0.0, "{case}: the whole and the mixed walks differ");
         }
     }
     assert!(walked_whole && walked_bounded, "the cases should walk some level of a plain grid each way");

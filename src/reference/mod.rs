@@ -220,7 +220,7 @@ pub fn levels_to_dispatch(fc: &CpuFrame, chain: &[ChainLevel]) -> u32 {
 }
 
 /// The coarse levels (bit i: level i) of the first `dispatched` whose grid the module walks
-/// whole in a frame whose slot's previous frame had `chain` (twin of `Mssao::grid_walk`): those
+/// whole in a frame whose slot's previous frame had `chain` (twin of `Mssao::levels_to_walk_whole`): those
 /// where the radius at the level's nearest depth reaches the cap, none when interleaved.
 pub fn whole_grid_levels(fc: &CpuFrame, chain: &[ChainLevel], dispatched: u32) -> u32 {
     let r_max = fc.constants.max_radius_pixels;
