@@ -35,7 +35,7 @@ use crate::frame::{FrameConstants, FrameInputs, LevelPush};
 use crate::gpu::GpuImage;
 use crate::gpu::{self, ImageAccess};
 use crate::passes::{self, Binding, EngineImage, GridWalk, Pass, ShaderVariant, Step};
-use crate::settings::{level_extents, LevelChoice, Settings};
+use crate::settings::{first_sample_radius, level_extents, LevelChoice, Settings};
 use ash::vk;
 use resources::{ExtentResources, Pipelines};
 use slots::Shared;
@@ -356,7 +356,7 @@ impl Mssao {
     }
 
     /// The levels to dispatch in slot `slot`: a coarse level only where some texel's radius can
-    /// reach a sample there (`Estimator::first_sample_radius`), judged at the nearest depth the
+    /// reach a sample that adds to its AO there (`settings::first_sample_radius`), judged at the nearest depth the
     /// slot's previous frame measured (`frames_in_flight` frames ago) with a factor of two to
     /// spare, so that the camera may come twice as close in that time; a level that no texel
     /// reaches adds exactly nothing (its AO and count are 0). All levels on a camera cut, after
@@ -367,10 +367,11 @@ impl Mssao {
             return levels;
         }
         let nearest = self.shared.level_depths(slot);
-        let spared = 0.5 * self.config.settings.estimator.first_sample_radius();
-        (1..levels)
+        let s = &self.config.settings;
+        let spared = |level: usize| 0.5 * first_sample_radius(s.estimator, s.r_max, s.finest_samples, level);
+        (1..levels as usize)
             .take_while(|&level| {
-                nearest[level as usize].is_some_and(|d| constants.projected_radius(d, 1 << level) >= spared)
+                nearest[level].is_some_and(|d| constants.projected_radius(d, 1 << level) >= spared(level))
             })
             .count() as u32
             + 1

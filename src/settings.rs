@@ -48,6 +48,25 @@ pub enum NormalSpace {
 /// the odd offsets up to 7.
 pub const MAX_R_MAX: f32 = 8.0;
 
+/// The smallest projected radius, in texels of coarse level `level`, at which the level adds
+/// to a texel's AO (below it the level adds exactly nothing). The grid's offsets are odd.
+/// Published: every offset within the square counts, so from the diagonal (1, 1), a radius
+/// of 1. Horizon: a level adds only its ring, the offsets beyond its finer level's disc, and
+/// that disc takes the texel's whole radius unless the finer level is capped at `r_max`, half
+/// of it in this level's texels; so the ring's nearest offset is the nearest beyond `r_max` / 2
+/// (sqrt(10) at `r_max` 4 and 5, sqrt(18) at 8), or at level 1 without finest samples, whose
+/// ring starts at the receiver, sqrt(2).
+pub(crate) fn first_sample_radius(estimator: Estimator, r_max: f32, finest_samples: u32, level: usize) -> f32 {
+    if estimator == Estimator::Published {
+        return 1.0;
+    }
+    let inner = if level == 1 && finest_samples == 0 { 0.0 } else { 0.5 * r_max };
+    let largest = MAX_R_MAX as i32 - 1;
+    let odd = || (1..=largest).step_by(2);
+    let beyond = odd().flat_map(|x| odd().map(move |y| x * x + y * y)).filter(|&o2| o2 as f32 > inner * inner);
+    beyond.min().map_or(f32::INFINITY, |o2| (o2 as f32).sqrt())
+}
+
 /// How each level turns its samples into occlusion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -65,19 +84,6 @@ pub enum Estimator {
     /// and the levels add. A sample counts only by how far it raises the horizon, so gently
     /// curved surfaces are not counted at full cosine.
     Horizon,
-}
-
-impl Estimator {
-    /// The smallest projected radius, in texels of a coarse level, at which a texel's grid
-    /// there holds a sample: the grid's offsets are odd, so the nearest are the diagonal (1, 1)
-    /// ones, inside the published square of half-width 1 and the horizon disc of radius
-    /// sqrt(2). Below it the level adds exactly nothing to the texel.
-    pub(crate) fn first_sample_radius(self) -> f32 {
-        match self {
-            Estimator::Published => 1.0,
-            Estimator::Horizon => std::f32::consts::SQRT_2,
-        }
-    }
 }
 
 impl std::str::FromStr for Estimator {
@@ -421,5 +427,30 @@ impl Settings {
         } else {
             LevelChoice { count: wanted.max(1), reason: why }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The radii from the grids' geometry, by hand: the published square holds (1, 1) from 1;
+    /// a horizon ring beyond r_max / 2 = 2 or 2.5 starts at (1, 3), beyond 4 at (3, 3); level 1
+    /// with no finest disc starts at (1, 1).
+    #[test]
+    fn a_level_adds_from_the_nearest_odd_offset_of_its_ring() {
+        let horizon = |r_max, finest, level| first_sample_radius(Estimator::Horizon, r_max, finest, level);
+        for (r_max, finest, level) in [(5.0, 0, 1), (5.0, 0, 3), (8.0, 16, 1)] {
+            assert_eq!(first_sample_radius(Estimator::Published, r_max, finest, level), 1.0);
+        }
+        assert_eq!(horizon(4.0, 0, 1), 2f32.sqrt());
+        assert_eq!(horizon(5.0, 0, 1), 2f32.sqrt());
+        assert_eq!(horizon(4.0, 0, 2), 10f32.sqrt());
+        assert_eq!(horizon(5.0, 0, 4), 10f32.sqrt());
+        assert_eq!(horizon(5.0, 16, 1), 10f32.sqrt());
+        assert_eq!(horizon(8.0, 16, 1), 18f32.sqrt());
+        assert_eq!(horizon(8.0, 128, 5), 18f32.sqrt());
+        // r_max 3: the ring beyond 1.5 starts at (1, 3), beyond the cap: the level never adds.
+        assert!(horizon(3.0, 0, 2) > 3.0);
     }
 }

@@ -347,10 +347,11 @@ fn rotated_samples_follow_the_reference(interleave: bool, estimator: Estimator) 
     common::finish(engine, module);
 }
 
-/// Coarse levels that no texel's radius reaches are not dispatched from the slot's second frame
-/// on (for either estimator: the published square holds a sample from a radius of 1 texel,
-/// the horizon disc from sqrt(2)), the output is exactly what every level gives (they add
-/// nothing), and a camera cut dispatches every level again.
+/// Coarse levels at which no texel's radius reaches a sample that adds to its AO are not
+/// dispatched from the slot's second frame on (the published square from a radius of 1 texel,
+/// the horizon ring from its nearest odd offset: settings::first_sample_radius), the output is
+/// exactly what every level gives (they add nothing), and a camera cut dispatches every level
+/// again; for the published and the horizon estimator on the default grid, and for Low and High.
 #[test]
 fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     let (w, h) = (96, 64);
@@ -359,16 +360,26 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
     let mut module = engine.module(occlusion_settings()).unwrap();
     let mut dispatched = Vec::new();
-    for estimator in [Estimator::Published, Estimator::Horizon] {
-        let settings = {
-            let mut s = occlusion_settings();
-            (s.radius, s.estimator) = (0.3, estimator);
-            s
-        };
+    let with_radius = |mut s: Settings| {
+        (s.radius, s.temporal_weight, s.output) = (0.3, None, OutputValue::Occlusion);
+        s
+    };
+    let horizon = {
+        let mut s = occlusion_settings();
+        s.estimator = Estimator::Horizon;
+        s
+    };
+    let configurations = [
+        ("published", with_radius(occlusion_settings())),
+        ("horizon", with_radius(horizon)),
+        ("Low", with_radius(Settings::preset(Preset::Low, 0.3))),
+        ("High", with_radius(Settings::preset(Preset::High, 0.3))),
+    ];
+    for (estimator, settings) in configurations {
         module.set_settings(settings).unwrap();
         let levels = module.levels().count;
         engine.frame(&mut module, 0, camera, None).unwrap();
-        assert_eq!(module.levels_dispatched(), levels, "{estimator:?}: the first frame dispatches every level");
+        assert_eq!(module.levels_dispatched(), levels, "{estimator}: the first frame dispatches every level");
         let every_level = engine.read_output(&module).unwrap();
 
         let fc = engine.constants(&module, camera).unwrap();
@@ -376,19 +387,19 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
         let expected = reference::levels_to_dispatch(&fc, &cpu.chain);
         assert!(
             1 < expected && expected < levels,
-            "{estimator:?}: the scene should leave some levels out: {expected} of {levels}"
+            "{estimator}: the scene should leave some levels out: {expected} of {levels}"
         );
         engine.frame(&mut module, 0, camera, Some(camera)).unwrap();
-        assert_eq!(module.levels_dispatched(), expected, "{estimator:?}");
+        assert_eq!(module.levels_dispatched(), expected, "{estimator}");
         let fewer = engine.read_output(&module).unwrap();
         let d = every_level.iter().zip(&fewer).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-        assert_eq!(d, 0.0, "{estimator:?}: leaving out {} of {levels} levels changed the output", levels - expected);
+        assert_eq!(d, 0.0, "{estimator}: leaving out {} of {levels} levels changed the output", levels - expected);
         dispatched.push(expected);
 
         engine.frame(&mut module, 0, camera, None).unwrap();
-        assert_eq!(module.levels_dispatched(), levels, "{estimator:?}: a cut dispatches every level");
+        assert_eq!(module.levels_dispatched(), levels, "{estimator}: a cut dispatches every level");
     }
-    eprintln!("levels dispatched at radius 0.3 (published, horizon): {dispatched:?}");
+    eprintln!("levels dispatched at radius 0.3 (published, horizon, Low, High): {dispatched:?}");
     common::finish(engine, module);
 }
 
@@ -404,7 +415,7 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
         let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
         let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
         let horizon_preset = |preset| {
-            let mut s = Settings::preset(preset, 2.0);
+            let mut s = Settings::preset(preset, 8.0);
             s.temporal_weight = None;
             s.output = OutputValue::Occlusion;
             s

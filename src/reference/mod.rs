@@ -207,13 +207,14 @@ impl Precision {
 
 /// The levels the module dispatches in a frame whose slot's previous frame had `chain` (twin of
 /// `Mssao::levels_to_dispatch`): level 1 onwards while the radius at the level's nearest
-/// depth reaches half the radius at which the level's grid holds a sample.
+/// depth reaches half the radius from which the level adds to a texel's AO.
 pub fn levels_to_dispatch(fc: &CpuFrame, chain: &[ChainLevel]) -> u32 {
-    let spared = 0.5 * fc.variant.estimator.first_sample_radius();
-    let reached = chain
-        .iter()
-        .take_while(|level| {
-            nearest_depth(level).is_some_and(|d| fc.constants.projected_radius(d, level.scale) >= spared)
+    let (v, r_max) = (&fc.variant, fc.constants.max_radius_pixels);
+    let spared = |level: usize| 0.5 * crate::settings::first_sample_radius(v.estimator, r_max, v.finest_samples, level);
+    let reached = (1..)
+        .zip(chain)
+        .take_while(|&(l, level)| {
+            nearest_depth(level).is_some_and(|d| fc.constants.projected_radius(d, level.scale) >= spared(l))
         })
         .count();
     reached as u32 + 1
