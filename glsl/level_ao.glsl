@@ -172,8 +172,10 @@ bool in_grid_pattern(int ox, int oy) {
 // AO of the pixel p (depth d, normal n) at a coarse level: the dense grid of odd offsets
 // (+-1, +-3, +-5, ...) within the projected radius (grid_weights), or with INTERLEAVE the
 // quarter of it that p's parity takes. WHOLE_GRID (not interleaved) walks the cap's whole
-// pattern unrolled, each offset beyond the texel's own radius masked out; otherwise the loops
-// are bounded by the texel's radius. The two walks take the same samples, and the result
+// pattern unrolled, each offset beyond the texel's own radius masked out (the module picks it
+// at the levels where some texel reaches the cap, whose SIMD rows would walk the whole pattern
+// in loops anyway, at a loop's cost per offset); otherwise the loops are bounded by the
+// texel's radius. The two walks take the same samples, and the result
 // does not depend on their order. Returns (AO, sample count), the count of the whole pattern.
 vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
