@@ -84,12 +84,17 @@ impl Step {
 
 /// The dispatches of one frame, in order, for `levels` levels of which the first `dispatched`
 /// are computed (the coarser ones no texel reaches are left out, `Mssao::levels_dispatched`):
-/// the downsamples from level 1 to the coarsest, each reading the one before; the coarse levels
+/// the downsamples from level 1, each reading the one before, to the first level not dispatched
+/// (whose nearest depth the next frame's choice reads: a level beyond it has half its radius,
+/// and is not needed before it is) or the coarsest; the coarse levels
 /// from the coarsest dispatched one to level 1, each its AO and then its blur, which upsamples
 /// the one after; the finest level. Each pass's levels come from its [`RunsAt`]; `walk` says
 /// how each coarse level's AO walks its grid.
 pub fn frame_order(levels: usize, dispatched: usize, walk: impl Fn(usize) -> GridWalk) -> Vec<Step> {
-    let downsamples = [&downsample::FIRST, &downsample::DEEPER].into_iter().flat_map(|pass| pass.levels(levels));
+    let downsamples = [&downsample::FIRST, &downsample::DEEPER]
+        .into_iter()
+        .flat_map(|pass| pass.levels(levels))
+        .take_while(|&level| level <= dispatched);
     let coarse = coarse_level::PASS.levels(dispatched).rev();
     let finest = finest_level::PASS.levels(levels).map(|_| Step::Finest);
     downsamples
