@@ -516,9 +516,9 @@ fn the_thin_geometry_study_reports_the_module_and_the_peers_near_thin_geometry()
         assert!(reprojected > 0 && reprojected <= set["texels"].as_u64().unwrap(), "{set}");
     }
     let rows = temporal["rows"].as_array().expect("rows");
-    // The published series with the filter on (three ways) and off, the Medium preset with it
-    // on and off, and the five peers.
-    assert_eq!(rows.len(), 11, "{rows:?}");
+    // The published series with the filter on (three ways) and off, the Medium and High presets
+    // with it on and off, and the five peers.
+    assert_eq!(rows.len(), 13, "{rows:?}");
     for row in rows {
         for m in row["thin"].as_array().expect("thin measures") {
             for field in ["flicker", "rmse"] {

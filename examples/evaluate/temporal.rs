@@ -238,12 +238,14 @@ pub fn temporal_study(
         s.output = OutputValue::Occlusion;
         s
     };
-    // The Medium preset: the horizon estimator on the whole grid, no finest samples.
-    let medium = {
-        let mut s = Settings::preset(Preset::Medium, radius);
+    // The Medium preset: the horizon estimator on the whole grid, no finest samples; High: its
+    // finest lines reach the thin geometry at full resolution.
+    let preset = |preset| {
+        let mut s = Settings::preset(preset, radius);
         s.output = OutputValue::Occlusion;
         s
     };
+    let (medium, high) = (preset(Preset::Medium), preset(Preset::High));
     let filters = [
         ("published + 4 finest, temporal on (weight 0.6)", on),
         ("published + 4 finest, temporal on, rotated samples", {
@@ -264,6 +266,12 @@ pub fn temporal_study(
         ("Medium (horizon), temporal on (weight 0.6)", medium),
         ("Medium (horizon), temporal off", {
             let mut s = medium;
+            s.temporal_weight = None;
+            s
+        }),
+        ("High (horizon), temporal on (weight 0.6)", high),
+        ("High (horizon), temporal off", {
+            let mut s = high;
             s.temporal_weight = None;
             s
         }),
