@@ -38,7 +38,7 @@ use crate::passes::{self, Binding, EngineImage, GridWalk, Pass, ShaderVariant, S
 use crate::settings::{first_sample_radius, level_extents, LevelChoice, Settings};
 use ash::vk;
 use resources::{ExtentResources, Pipelines};
-use slots::Shared;
+use slots::{Shared, MAX_LEVELS};
 use state::FrameState;
 use timestamps::Stamps;
 use validation::{check_device, check_extent, check_output_access};
@@ -355,18 +355,22 @@ impl Mssao {
         Ok(())
     }
 
-    /// The levels to dispatch in slot `slot`: a coarse level only where some texel's radius can
-    /// reach a sample that adds to its AO there (`settings::first_sample_radius`), judged at the nearest depth the
-    /// slot's previous frame measured (`frames_in_flight` frames ago) with a factor of two to
-    /// spare, so that the camera may come twice as close in that time; a level that no texel
-    /// reaches adds exactly nothing (its AO and count are 0). All levels on a camera cut, after
-    /// a change of settings or extent, or before the slot has measured.
-    fn levels_to_dispatch(&self, slot: usize, inputs: &FrameInputs, constants: &FrameConstants) -> u32 {
+    /// The nearest eye depth of each level that slot `slot`'s previous frame measured, which
+    /// both per-frame choices read; `None` where it does not apply: before the slot has measured
+    /// with the current settings and extent, and on a camera cut.
+    fn measured_depths(&self, slot: usize, inputs: &FrameInputs) -> Option<[Option<f32>; MAX_LEVELS]> {
+        (self.state.depths_measured[slot] && inputs.previous_camera.is_some()).then(|| self.shared.level_depths(slot))
+    }
+
+    /// The levels to dispatch, from the nearest depths the slot's previous frame measured
+    /// (`frames_in_flight` frames ago, `measured_depths`): a coarse level only where some
+    /// texel's radius can reach a sample that adds to its AO there
+    /// (`settings::first_sample_radius`), with a factor of two to spare, so that the camera may
+    /// come twice as close in that time; a level that no texel reaches adds exactly nothing
+    /// (its AO and count are 0). All levels without a measurement.
+    fn levels_to_dispatch(&self, nearest: Option<&[Option<f32>; MAX_LEVELS]>, constants: &FrameConstants) -> u32 {
         let levels = self.levels.count;
-        if !self.state.depths_measured[slot] || inputs.previous_camera.is_none() {
-            return levels;
-        }
-        let nearest = self.shared.level_depths(slot);
+        let Some(nearest) = nearest else { return levels };
         let s = &self.config.settings;
         let spared = |level: usize| 0.5 * first_sample_radius(s.estimator, s.r_max, s.finest_samples, level);
         (1..levels as usize)
@@ -377,26 +381,25 @@ impl Mssao {
             + 1
     }
 
-    /// The coarse levels (bit i: level i) whose grid slot `slot` walks whole, unrolled over the
-    /// cap's pattern: those where some texel's radius reaches the cap at the nearest depth the
-    /// slot's previous frame measured (there bounded loops walk the whole pattern too, for that
-    /// texel and every texel that runs beside it in SIMD, at a loop's cost per offset). The
-    /// others walk loops bounded by each texel's radius, which then take fewer offsets than the
-    /// pattern holds. Every level when nothing was measured and on a camera cut (as
-    /// `levels_to_dispatch` dispatches every level); none for an interleaved grid, whose texels
-    /// each take a quarter of it. Both walks give the same result.
-    fn levels_to_walk_whole(&self, slot: usize, inputs: &FrameInputs, constants: &FrameConstants) -> u32 {
+    /// The coarse levels (bit i: level i) whose grid is walked whole, unrolled over the cap's
+    /// pattern: those where some texel's radius reaches the cap at the nearest depth the slot's
+    /// previous frame measured (there bounded loops walk the whole pattern too, for that texel
+    /// and every texel that runs beside it in SIMD, at a loop's cost per offset). The others
+    /// walk loops bounded by each texel's radius, which then take fewer offsets than the
+    /// pattern holds. Every level without a measurement (as `levels_to_dispatch` dispatches
+    /// every level); none for an interleaved grid, whose texels each take a quarter of it. Both
+    /// walks give the same result.
+    fn levels_to_walk_whole(&self, nearest: Option<&[Option<f32>; MAX_LEVELS]>, constants: &FrameConstants) -> u32 {
         if self.config.settings.interleave {
             return 0;
         }
-        let measured = self.state.depths_measured[slot] && inputs.previous_camera.is_some();
-        let nearest = self.shared.level_depths(slot);
-        let reaches_cap = |level: usize| {
-            nearest[level].is_some_and(|d| constants.projected_radius(d, 1 << level) >= constants.max_radius_pixels)
+        let walks_whole = |level: usize| match nearest {
+            None => true,
+            Some(nearest) => {
+                nearest[level].is_some_and(|d| constants.projected_radius(d, 1 << level) >= constants.max_radius_pixels)
+            }
         };
-        (1..self.levels.count as usize)
-            .filter(|&level| !measured || reaches_cap(level))
-            .fold(0, |mask, level| mask | 1 << level)
+        (1..self.levels.count as usize).filter(|&level| walks_whole(level)).fold(0, |mask, level| mask | 1 << level)
     }
 
     /// Records one frame into `cmd` (which must be in the recording state, outside a render
@@ -416,8 +419,9 @@ impl Mssao {
         let levels = self.levels.count;
         let constants = FrameConstants::new(&self.config.settings, extent, inputs, self.state.sequence())?;
         let slot_index = inputs.frame_index;
-        let dispatched = self.levels_to_dispatch(slot_index, inputs, &constants);
-        let walk_whole = self.levels_to_walk_whole(slot_index, inputs, &constants);
+        let nearest = self.measured_depths(slot_index, inputs);
+        let dispatched = self.levels_to_dispatch(nearest.as_ref(), &constants);
+        let walk_whole = self.levels_to_walk_whole(nearest.as_ref(), &constants);
         self.shared.reset_level_depths(slot_index);
         self.shared.write_constants(slot_index, &constants);
         self.write_inputs(slot_index, inputs);
