@@ -74,17 +74,21 @@ fn an_open_plane_is_unoccluded_and_a_corner_is_bounded_by_the_definition() {
     common::finish(engine, module);
 }
 
+/// The height field with sky (the synthetic scenes' fifth) at `w` x `h`: an engine holding its
+/// G-buffer, and the camera that sees it.
+fn height_field_with_sky(w: u32, h: u32) -> (TestEngine, Camera) {
+    let (_, prims, eye, target) = scene::named_scenes().remove(4);
+    let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
+    (common::engine(scene::raycast(&prims, &camera, w, h, 1.0)), camera)
+}
+
 fn settings_radius() -> f32 {
     occlusion_settings().radius
 }
 
 #[test]
 fn the_combine_is_at_least_every_levels_upsampled_maximum() {
-    let (_, prims, eye, target) = scene::named_scenes().remove(4);
-    let (w, h) = (70, 46);
-    let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
-    let g = scene::raycast(&prims, &camera, w, h, 1.0);
-    let mut engine = common::engine(g);
+    let (mut engine, camera) = height_field_with_sky(70, 46);
     let mut module = engine.module(occlusion_settings()).unwrap();
     engine.frame(&mut module, 0, camera, None).unwrap();
     let out = engine.read_output(&module).unwrap();
@@ -355,9 +359,7 @@ fn rotated_samples_follow_the_reference(interleave: bool, estimator: Estimator) 
 #[test]
 fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     let (w, h) = (96, 64);
-    let (_, prims, eye, target) = scene::named_scenes().remove(4); // height field with sky
-    let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
-    let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+    let (mut engine, camera) = height_field_with_sky(w, h);
     let mut module = engine.module(occlusion_settings()).unwrap();
     let mut dispatched = Vec::new();
     let with_radius = |mut s: Settings| {
@@ -409,11 +411,9 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
 /// reference's with every level the extent allows.
 #[test]
 fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_resolution() {
-    let (_, prims, eye, target) = scene::named_scenes().remove(4); // height field with sky
     let mut dispatched = Vec::new();
     for (w, h) in [(96, 64), (192, 128)] {
-        let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
-        let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+        let (mut engine, camera) = height_field_with_sky(w, h);
         let horizon_preset = |preset| {
             let mut s = Settings::preset(preset, 8.0);
             s.temporal_weight = None;
@@ -463,9 +463,7 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
 #[test]
 fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_walks_agree() {
     let (w, h) = (96, 64);
-    let (_, prims, eye, target) = scene::named_scenes().remove(4); // height field with sky
-    let camera = scene::camera(eye, target, w as f32 / h as f32, 0.1, 100.0);
-    let mut engine = common::engine(scene::raycast(&prims, &camera, w, h, 1.0));
+    let (mut engine, camera) = height_field_with_sky(w, h);
     let mut module = engine.module(occlusion_settings()).unwrap();
     let (mut walked_whole, mut walked_bounded) = (false, false);
     let configurations = [
