@@ -2,7 +2,8 @@
 // Coarse-level pass (levels L-1 .. 1): the 3x3 bilateral blur of the level's raw AO
 // (coarse_ao.comp), the bilateral upsample of the next coarser level and the combine. Writes
 // (max, average, count) of this level. Every read goes straight to the images, as in the
-// finest pass: no workgroup memory, no barrier.
+// finest pass: no workgroup memory, no barrier. Each invocation filters a 2x2 block of
+// texels, which share their blur and upsample taps (src/passes/coarse_level.rs: `block`).
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 #include "level_push.glsl"
@@ -19,39 +20,72 @@ layout(set = 0, binding = 5, rgba16f) uniform writeonly image2D level_ao;
 #include "coarser_level.glsl"
 #include "upsample.glsl"
 
-void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    ivec2 extent = ivec2(pc.dst_extent);
-    if (any(greaterThanEqual(p, extent))) return;
-    uvec2 g = imageLoad(chain, p).xy;
-    float d = uintBitsToFloat(g.x);
+// This level's texels 2b - 1 to 2b + 2 (4x4, row-major), the blur taps of the block 2b to
+// 2b + 1, read once for its four texels: eye depth (0 for sky and outside the level), normal
+// and raw AO.
+struct LevelBlock {
+    float depth[16];
+    vec3 normal[16];
+    vec2 raw[16];
+};
+
+LevelBlock level_block(ivec2 b, ivec2 extent) {
+    LevelBlock block;
+    [[unroll]] for (int k = 0; k < 16; ++k) {
+        ivec2 q = 2 * b - 1 + ivec2(k % 4, k / 4);
+        bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
+        ivec2 c = clamp(q, ivec2(0), extent - 1);
+        uvec2 g = imageLoad(chain, c).xy;
+        block.depth[k] = in_level ? uintBitsToFloat(g.x) : 0.0;
+        block.normal[k] = decode_normal(g.y);
+        block.raw[k] = unpack_raw_ao(imageLoad(raw_ao, c).x);
+    }
+    return block;
+}
+
+// One texel of the invocation's 2x2 block: p = 2b + corner.
+void filter_texel(ivec2 b, ivec2 corner, LevelBlock taps, CoarserBlock coarser_texels) {
+    ivec2 p = 2 * b + corner;
+    if (any(greaterThanEqual(p, ivec2(pc.dst_extent)))) return;
+    int centre = (corner.y + 1) * 4 + corner.x + 1;
+    float d = taps.depth[centre];
     if (d == 0.0) {
         imageStore(level_ao, p, vec4(0.0));
         return;
     }
-    vec3 n = decode_normal(g.y);
-    vec2 raw = unpack_raw_ao(imageLoad(raw_ao, p).x);
+    vec3 n = taps.normal[centre];
+    vec2 raw = taps.raw[centre];
     float ao = raw.x;
     if (BLUR) {
         // 3x3 bilateral blur, Gaussian 1-2-1 in each axis; the centre's weight is 4, never 0.
         float acc = 0.0, wsum = 0.0;
         [[unroll]] for (int oy = -1; oy <= 1; ++oy) {
             [[unroll]] for (int ox = -1; ox <= 1; ++ox) {
-                ivec2 q = p + ivec2(ox, oy);
-                bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
-                ivec2 c = clamp(q, ivec2(0), extent - 1);
-                // The centre's texel is already read (the loops unroll: no test is left).
-                bool centre = ox == 0 && oy == 0;
-                uvec2 gq = centre ? g : imageLoad(chain, c).xy;
-                float dq = uintBitsToFloat(gq.x);
+                int k = centre + oy * 4 + ox;
+                float dq = taps.depth[k];
                 float gauss = float((2 - abs(ox)) * (2 - abs(oy)));
-                float w = (in_level && dq != 0.0) ? gauss * bilateral_weight(d, n, dq, decode_normal(gq.y)) : 0.0;
-                acc += w * (centre ? raw.x : unpack_raw_ao(imageLoad(raw_ao, c).x).x);
+                float w = dq != 0.0 ? gauss * bilateral_weight(d, n, dq, taps.normal[k]) : 0.0;
+                acc += w * taps.raw[k].x;
                 wsum += w;
             }
         }
         ao = acc / wsum;
     }
-    vec3 coarser = pc.coarser == 1u ? upsample_coarser(p, d, n) : vec3(0.0);
+    vec3 coarser = pc.coarser == 1u ? upsample_coarser(corner, d, n, block_taps(coarser_texels, corner)) : vec3(0.0);
     imageStore(level_ao, p, f16_round(vec4(combine(coarser, ao, raw.y), 0.0)));
+}
+
+// Each invocation filters the 2x2 block of texels 2b to 2b + 1, whose blur taps share a 4x4
+// neighbourhood of this level and whose upsample taps share nine coarser texels.
+void main() {
+    ivec2 b = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 extent = ivec2(pc.dst_extent);
+    if (any(greaterThanEqual(2 * b, extent))) return;
+    LevelBlock taps = level_block(b, extent);
+    CoarserBlock coarser_texels;
+    if (pc.coarser == 1u) coarser_texels = coarser_block(b);
+    filter_texel(b, ivec2(0, 0), taps, coarser_texels);
+    filter_texel(b, ivec2(1, 0), taps, coarser_texels);
+    filter_texel(b, ivec2(0, 1), taps, coarser_texels);
+    filter_texel(b, ivec2(1, 1), taps, coarser_texels);
 }

@@ -44,7 +44,7 @@ void main() {
         vec3 pos = eye_position(p, 1u, d);
         vec3 n = level_normal(p, d);
         vec2 ao = ao_finest(p, extent, d, n);
-        vec3 coarser = pc.coarser == 1u ? upsample_coarser(p, d, n) : vec3(0.0);
+        vec3 coarser = pc.coarser == 1u ? upsample_coarser(p & 1, d, n, texel_taps(p)) : vec3(0.0);
         vec3 c = combine(coarser, ao.x, ao.y);
         occlusion = temporal_blend(pos, final_occlusion(c), extent);
     }

@@ -1,30 +1,76 @@
 // Bilateral upsample of the coarser level's (max, average, count) and the combine with this
 // level's AO. The including shader defines `vec4 coarse_geometry_at(ivec2 c)` (decoded normal,
 // eye depth) and `vec3 coarse_value_at(ivec2 c)` (max, sum = average * count, count) of the
-// coarser level's texel c: from a workgroup tile (coarse_tile.glsl) or straight from the images.
-// CPU twin: src/reference/upsample.rs.
+// coarser level's texel c (coarser_level.glsl). CPU twin: src/reference/upsample.rs.
 
-// Bilateral upsample at pixel p (depth d > 0, normal n): weighted mean of the 4 nearest coarse
-// texels' (max, sum, count); bilinear x depth x normal weights. When every weight is zero
-// (underflow at a depth edge, or all neighbours sky) it takes the texel containing p.
-vec3 upsample_coarser(ivec2 p, float d, vec3 n) {
+// The four coarser texels nearest a texel p, c0 + (k & 1, k >> 1) for k = 0 to 3 with
+// c0 = (p + 1) / 2 - 1, clamped to the coarser level.
+struct UpsampleTaps {
+    vec4 geometry[4];
+    vec3 value[4];
+};
+
+UpsampleTaps texel_taps(ivec2 p) {
     ivec2 last = ivec2(pc.src_extent) - 1;
     ivec2 c0 = ((p + 1) >> 1) - 1;
-    vec2 f = vec2((p.x & 1) == 0 ? 0.75 : 0.25, (p.y & 1) == 0 ? 0.75 : 0.25);
-    // The tap of the texel containing p (p >> 1 = c0 + own): the fallback, already read.
-    int own = (1 - (p.x & 1)) + 2 * (1 - (p.y & 1));
+    UpsampleTaps taps;
+    [[unroll]] for (int k = 0; k < 4; ++k) {
+        ivec2 c = clamp(c0 + ivec2(k & 1, k >> 1), ivec2(0), last);
+        taps.geometry[k] = coarse_geometry_at(c);
+        taps.value[k] = coarse_value_at(c);
+    }
+    return taps;
+}
+
+// The coarser texels that a 2x2 block of this level's texels (2b to 2b + 1) upsamples from:
+// each texel's four taps lie among the coarser texels b - 1 to b + 1 (row-major, clamped to
+// the level), so the block reads these nine once instead of four per texel.
+struct CoarserBlock {
+    vec4 geometry[9];
+    vec3 value[9];
+};
+
+CoarserBlock coarser_block(ivec2 b) {
+    ivec2 last = ivec2(pc.src_extent) - 1;
+    CoarserBlock block;
+    [[unroll]] for (int k = 0; k < 9; ++k) {
+        ivec2 c = clamp(b - 1 + ivec2(k % 3, k / 3), ivec2(0), last);
+        block.geometry[k] = coarse_geometry_at(c);
+        block.value[k] = coarse_value_at(c);
+    }
+    return block;
+}
+
+// The taps of the block's texel 2b + corner (corner 0 or 1 on each axis): its c0 is b - 1 +
+// corner, the block's texel `corner`.
+UpsampleTaps block_taps(CoarserBlock block, ivec2 corner) {
+    UpsampleTaps taps;
+    [[unroll]] for (int k = 0; k < 4; ++k) {
+        int i = (corner.y + (k >> 1)) * 3 + corner.x + (k & 1);
+        taps.geometry[k] = block.geometry[i];
+        taps.value[k] = block.value[i];
+    }
+    return taps;
+}
+
+// Bilateral upsample at a texel p of parity `corner` = p & 1 (depth d > 0, normal n) from its
+// taps: weighted mean of their (max, sum, count); bilinear x depth x normal weights. When
+// every weight is zero (underflow at a depth edge, or all neighbours sky) it takes the tap
+// containing p.
+vec3 upsample_coarser(ivec2 corner, float d, vec3 n, UpsampleTaps taps) {
+    vec2 f = vec2(corner.x == 0 ? 0.75 : 0.25, corner.y == 0 ? 0.75 : 0.25);
+    int own = (1 - corner.x) + 2 * (1 - corner.y);
     vec3 acc = vec3(0.0), containing = vec3(0.0);
     float wsum = 0.0;
     [[unroll]] for (int k = 0; k < 4; ++k) {
         ivec2 o = ivec2(k & 1, k >> 1);
-        ivec2 c = clamp(c0 + o, ivec2(0), last);
         float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
-        vec4 g = coarse_geometry_at(c);
+        vec4 g = taps.geometry[k];
         float w = g.w == 0.0 ? 0.0 : wb * bilateral_weight(d, n, g.w, g.xyz);
-        vec3 v = coarse_value_at(c);
-        acc += w * v;
+        acc += w * taps.value[k];
         wsum += w;
-        if (k == own) containing = v;
+        // A select, not an index: in the finest pass `own` is known only at run time.
+        if (k == own) containing = taps.value[k];
     }
     return wsum > 1e-30 ? acc / wsum : containing;
 }

@@ -443,7 +443,7 @@ impl Mssao {
         let mut run = |pass: &'static Pass, level: usize, push: LevelPush, last: bool| {
             let dst = vk::Extent2D { width: push.dst_extent[0], height: push.dst_extent[1] };
             let set = slot.set(pass, level, history_read);
-            pipelines.of(pass).dispatch(device, cmd, set, gpu::as_bytes(&push), dst, pass.group);
+            pipelines.of(pass).dispatch(device, cmd, set, gpu::as_bytes(&push), dst, pass.group * pass.block);
             stamps.stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
             if !last {
                 gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);

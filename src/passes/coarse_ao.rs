@@ -27,6 +27,7 @@ pub static WHOLE_GRID: Pass = Pass {
 const WALK: Pass = Pass {
     shader: crate::shaders::COARSE_AO_COMP,
     group: 8,
+    block: 1,
     runs_at: RunsAt::CoarseLevels,
     bindings: BINDINGS,
     specialization: &[Constant::FinestSamples, Constant::Estimator, Constant::Interleave, Constant::GridRadius2],

@@ -11,6 +11,8 @@ use super::{Constant, Pass, RunsAt};
 pub static PASS: Pass = Pass {
     shader: crate::shaders::COARSE_LEVEL_COMP,
     group: 8,
+    // The four texels of a block share 16 blur taps (36 apart) and 9 upsample taps (16).
+    block: 2,
     runs_at: RunsAt::CoarseLevels,
     // At the coarsest level stand-ins fill the coarser level's bindings.
     bindings: &[

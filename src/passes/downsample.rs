@@ -12,6 +12,7 @@ use super::{Constant, Pass, PassConstant, RunsAt};
 pub static FIRST: Pass = Pass {
     shader: crate::shaders::DOWNSAMPLE_COMP,
     group: 8,
+    block: 1,
     runs_at: RunsAt::FirstCoarseLevel,
     // Both passes keep every binding: the SPIR-V uses those of both levels (Vulkan's static
     // use ignores specialisation). A stand-in fills the finer chain level here.
@@ -25,6 +26,7 @@ pub static FIRST: Pass = Pass {
 pub static DEEPER: Pass = Pass {
     shader: crate::shaders::DOWNSAMPLE_COMP,
     group: 8,
+    block: 1,
     runs_at: RunsAt::DeeperCoarseLevels,
     // The engine's images stay bound, unread.
     bindings: BINDINGS,

@@ -11,6 +11,7 @@ use super::{Constant, Pass, RunsAt};
 pub static PASS: Pass = Pass {
     shader: crate::shaders::FINEST_LEVEL_COMP,
     group: 8,
+    block: 1,
     runs_at: RunsAt::Finest,
     // With one level stand-ins fill level 1's bindings.
     bindings: &[

@@ -1,7 +1,8 @@
 //! The pass table: one file per compute pass, each declaring one [`Pass`] as a `static`.
 //!
 //! A pass declares
-//! - its **shader** (SPIR-V of `glsl/<file name>.comp`) and its workgroup side,
+//! - its **shader** (SPIR-V of `glsl/<file name>.comp`), its workgroup side and the block of
+//!   texels each invocation writes,
 //! - the **levels it runs at** ([`RunsAt`]), which also names its timings (`downsample 3`,
 //!   `samples 2`, `level 2`, `finest`),
 //! - its **bindings**, in binding order: the frame constants, the engine inputs it samples, the
@@ -110,6 +111,9 @@ pub struct Pass {
     pub shader: &'static [u32],
     /// Workgroup side (`local_size_x` = `local_size_y` in the shader).
     pub group: u32,
+    /// Side of the square of texels each invocation writes: 1, or 2 where the four texels of
+    /// a 2x2 block share their neighbours' reads.
+    pub block: u32,
     /// Which levels it is dispatched at, once each.
     pub runs_at: RunsAt,
     /// Binding `i` of its one descriptor set is `bindings[i]`.
