@@ -17,9 +17,11 @@ layout(set = 0, binding = 1) uniform sampler2D engine_depth;
 layout(set = 0, binding = 2) uniform sampler2D engine_normal;
 layout(set = 0, binding = 3, rg32ui) uniform readonly uimage2D src_chain;
 layout(set = 0, binding = 4, rg32ui) uniform writeonly uimage2D dst_chain;
-// The nearest eye depth of each level's texels (float bits; all ones: none yet), which the
-// module reads back after the frame to choose the next frame's levels (Mssao::record).
-layout(set = 0, binding = 5, std430) buffer LevelDepths { uint nearest[]; } level_depths;
+#include "level_plan.glsl"
+layout(set = 0, binding = 5, std430) buffer LevelPlan { LevelPlanData plan; };
+// This level's tiles (workgroups of coarse_ao.comp, the same 8x8 as here) that hold a texel
+// within pc.reach_depth, listed row by row: entry i at (i % width, i / width).
+layout(set = 0, binding = 6, r32ui) uniform writeonly uimage2D tiles;
 shared uint group_nearest;
 
 #include "engine_gbuffer.glsl"
@@ -93,6 +95,15 @@ void main() {
     barrier();
     // Positive floats order as their bits: one atomic per workgroup.
     if (gl_LocalInvocationIndex == 0u && group_nearest != 0xFFFFFFFFu) {
-        atomicMin(level_depths.nearest[findLSB(pc.scale)], group_nearest);
+        uint level = findLSB(pc.scale);
+        atomicMin(plan.nearest[level], group_nearest);
+        // The radius falls with depth: the tile reaches a sample if its nearest texel does.
+        if (uintBitsToFloat(group_nearest) <= pc.reach_depth) {
+            uint width = uint(imageSize(tiles).x);
+            uint i = atomicAdd(plan.dispatch[level].w, 1u);
+            atomicMax(plan.dispatch[level].x, min(i + 1u, width));
+            atomicMax(plan.dispatch[level].y, i / width + 1u);
+            imageStore(tiles, ivec2(i % width, i / width), uvec4(gl_WorkGroupID.x | (gl_WorkGroupID.y << 16)));
+        }
     }
 }

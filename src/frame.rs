@@ -247,6 +247,17 @@ impl FrameConstants {
         self.max_radius_pixels.min(self.radius * pixels_per_unit)
     }
 
+    /// The eye depth up to which the projected radius at a level of scale `scale` reaches
+    /// `texels` (a thousandth short of it, so that no texel at or beyond the radius falls
+    /// outside by rounding); 0 where the cap keeps every radius below it.
+    pub fn reach_depth(&self, scale: u32, texels: f32) -> f32 {
+        let short = texels * (1.0 - 1e-3);
+        if short > self.max_radius_pixels {
+            return 0.0;
+        }
+        self.radius * 0.5 * self.height / scale as f32 * self.proj_11.abs() / short
+    }
+
     #[cfg(feature = "harness")]
     /// Eye depth of a depth-buffer value (0 for sky); the reference of `eye_depth()`.
     pub fn eye_depth(&self, raw: f32) -> f32 {
@@ -293,9 +304,9 @@ pub fn reprojection(current: &Camera, previous: &Camera) -> Mat4 {
     Mat4::from_cols_array(&m.to_cols_array().map(|v| v as f32))
 }
 
-/// Mirrors `uniform Level` of `glsl/common.glsl`: per-dispatch push constants.
+/// Mirrors `uniform Level` of `glsl/level_push.glsl`: per-dispatch push constants.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LevelPush {
     /// Extent of the level written.
     pub dst_extent: [u32; 2],
@@ -305,6 +316,9 @@ pub struct LevelPush {
     pub scale: u32,
     /// 1 when a coarser level is upsampled.
     pub coarser: u32,
+    /// Eye depth up to which a texel of the level can take a sample that adds to its AO (0:
+    /// none; [`FrameConstants::reach_depth`]), for the downsample's tile list and the blur.
+    pub reach_depth: f32,
 }
 
 impl LevelPush {
@@ -315,6 +329,7 @@ impl LevelPush {
             src_extent: [src.0, src.1],
             scale: 1 << level,
             coarser: 0,
+            reach_depth: 0.0,
         }
     }
 
@@ -326,12 +341,18 @@ impl LevelPush {
             src_extent: [src.0, src.1],
             scale: 1 << level,
             coarser: u32::from(coarser.is_some()),
+            reach_depth: 0.0,
         }
+    }
+
+    /// This push with the level's reach depth.
+    pub fn reaching(self, reach_depth: f32) -> Self {
+        Self { reach_depth, ..self }
     }
 }
 
 const _: () = assert!(std::mem::size_of::<FrameConstants>() == 2 * 64 + 7 * 16);
-const _: () = assert!(std::mem::size_of::<LevelPush>() == 24);
+const _: () = assert!(std::mem::size_of::<LevelPush>() == 28);
 
 /// The eye-space reconstruction, the projected radius and the reprojection against their
 /// written definitions: each expected value comes from projecting points with the camera's own

@@ -46,6 +46,17 @@ impl ImageAccess {
         ),
         layout: vk::ImageLayout::GENERAL,
     };
+    /// Storage reads and writes of compute shaders, and the workgroup counts of an indirect
+    /// dispatch (buffers only: the layout is not used).
+    pub(crate) const COMPUTE_STORAGE_AND_INDIRECT: Self = Self {
+        stage: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::COMPUTE_SHADER.as_raw() | vk::PipelineStageFlags2::DRAW_INDIRECT.as_raw(),
+        ),
+        access: vk::AccessFlags2::from_raw(
+            Self::STORAGE.access.as_raw() | vk::AccessFlags2::INDIRECT_COMMAND_READ.as_raw(),
+        ),
+        layout: vk::ImageLayout::GENERAL,
+    };
     /// Read as a storage image (`imageLoad`) by compute shaders, in GENERAL.
     pub const COMPUTE_STORAGE_READ: Self = Self {
         stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
@@ -432,6 +443,28 @@ impl ComputePipeline {
                 device.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
             }
             device.cmd_dispatch(cmd, extent.width.div_ceil(group), extent.height.div_ceil(group), 1);
+        }
+    }
+
+    /// Binds the pipeline and `set`, pushes `push` and dispatches the workgroup counts that
+    /// `buffer` holds at `offset` (written by an earlier pass: `vkCmdDispatchIndirect`).
+    pub fn dispatch_indirect(
+        &self,
+        device: &ash::Device,
+        cmd: vk::CommandBuffer,
+        set: vk::DescriptorSet,
+        push: &[u8],
+        buffer: vk::Buffer,
+        offset: u64,
+    ) {
+        debug_assert_eq!(push.len() as u32, self.push_size);
+        unsafe {
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &[set], &[]);
+            if !push.is_empty() {
+                device.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
+            }
+            device.cmd_dispatch_indirect(cmd, buffer, offset);
         }
     }
 

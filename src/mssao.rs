@@ -34,7 +34,7 @@ use crate::frame::{FrameConstants, FrameInputs, LevelPush};
 #[cfg(feature = "harness")]
 use crate::gpu::GpuImage;
 use crate::gpu::{self, ImageAccess};
-use crate::passes::{self, Binding, EngineImage, GridWalk, Pass, ShaderVariant, Step};
+use crate::passes::{self, Binding, EngineImage, GridWalk, ShaderVariant, Step};
 use crate::settings::{first_sample_radius, level_extents, LevelChoice, Settings};
 use ash::vk;
 use resources::{ExtentResources, Pipelines};
@@ -51,6 +51,8 @@ pub(crate) const CHAIN_FORMAT: vk::Format = vk::Format::R32G32_UINT;
 pub(crate) const LEVEL_AO_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// Format of the two history images: packed occlusion and eye depth.
 pub(crate) const HISTORY_FORMAT: vk::Format = vk::Format::R32_UINT;
+/// Format of each coarse level's tile list: a tile's x and y in 16 bits each.
+pub(crate) const TILES_FORMAT: vk::Format = vk::Format::R32_UINT;
 
 /// Depth formats the module samples.
 pub const DEPTH_FORMATS: &[vk::Format] =
@@ -265,6 +267,13 @@ impl Mssao {
         self.state.whole_grid_levels
     }
 
+    #[cfg(feature = "harness")]
+    /// How many tiles each coarse level's samples pass ran on (index = level) in the last frame
+    /// recorded into slot `slot`, for tests and the bench; read once the GPU is done with it.
+    pub fn listed_tiles(&self, slot: usize) -> [u32; 16] {
+        self.shared.listed_tiles(slot)
+    }
+
     /// The level count in use and why it was chosen.
     pub fn levels(&self) -> &LevelChoice {
         &self.levels
@@ -422,7 +431,7 @@ impl Mssao {
         let nearest = self.measured_depths(slot_index, inputs);
         let dispatched = self.levels_to_dispatch(nearest.as_ref(), &constants);
         let walk_whole = self.levels_to_walk_whole(nearest.as_ref(), &constants);
-        self.shared.reset_level_depths(slot_index);
+        self.shared.reset_plan(slot_index);
         self.shared.write_constants(slot_index, &constants);
         self.write_inputs(slot_index, inputs);
         let device = &self.device;
@@ -440,13 +449,28 @@ impl Mssao {
         // Every pass but the last is followed by a barrier: the next pass reads what it wrote.
         // Its timestamp goes before that barrier: lavapipe, after graphics work, records a
         // timestamp only at its next flush, and a barrier after it would time the next pass.
-        let mut run = |pass: &'static Pass, level: usize, push: LevelPush, last: bool| {
-            let dst = vk::Extent2D { width: push.dst_extent[0], height: push.dst_extent[1] };
+        let shared = &self.shared;
+        let mut run = |step: Step, push: LevelPush, next: Option<&Step>| {
+            let (pass, level) = (step.pass(), step.level());
             let set = slot.set(pass, level, history_read);
-            pipelines.of(pass).dispatch(device, cmd, set, gpu::as_bytes(&push), dst, pass.group * pass.block);
+            let (pipeline, push_bytes) = (pipelines.of(pass), gpu::as_bytes(&push));
+            if let Step::CoarseAo(..) = step {
+                // Over the tiles that the level's downsample listed.
+                let offset = shared.dispatch_offset(slot_index, level);
+                pipeline.dispatch_indirect(device, cmd, set, push_bytes, shared.slots, offset);
+            } else {
+                let dst = vk::Extent2D { width: push.dst_extent[0], height: push.dst_extent[1] };
+                pipeline.dispatch(device, cmd, set, push_bytes, dst, pass.group * pass.block);
+            }
             stamps.stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
-            if !last {
-                gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, ImageAccess::COMPUTE_STORAGE);
+            let next_reads = match (step, next) {
+                (_, None) => None,
+                // The samples passes' workgroup counts, which the downsamples wrote.
+                (Step::Downsample(_), Some(Step::CoarseAo(..))) => Some(ImageAccess::COMPUTE_STORAGE_AND_INDIRECT),
+                (_, Some(_)) => Some(ImageAccess::COMPUTE_STORAGE),
+            };
+            if let Some(to) = next_reads {
+                gpu::cmd_memory_barrier(device, cmd, ImageAccess::COMPUTE_STORAGE, to);
             }
             if timestamps {
                 timed.push((pass, level));
@@ -460,14 +484,23 @@ impl Mssao {
         let whole_grid_levels = (order.iter())
             .filter(|step| matches!(step, Step::CoarseAo(_, GridWalk::Whole)))
             .fold(0u32, |mask, step| mask | 1 << step.level());
+        let s = &self.config.settings;
+        let reach_depth = |level: usize| {
+            constants.reach_depth(1 << level, first_sample_radius(s.estimator, s.r_max, s.finest_samples, level))
+        };
         for (i, &step) in order.iter().enumerate() {
             let level = step.level();
             let push = match step {
-                Step::Downsample(_) => LevelPush::downsample(level, extents[level], extents[level - 1]),
+                Step::Downsample(_) => {
+                    LevelPush::downsample(level, extents[level], extents[level - 1]).reaching(reach_depth(level))
+                }
                 Step::CoarseAo(..) => LevelPush::ao(level, extents[level], None),
-                Step::CoarseLevel(_) | Step::Finest => LevelPush::ao(level, extents[level], coarser(level)),
+                Step::CoarseLevel(_) => {
+                    LevelPush::ao(level, extents[level], coarser(level)).reaching(reach_depth(level))
+                }
+                Step::Finest => LevelPush::ao(level, extents[level], coarser(level)),
             };
-            run(step.pass(), level, push, i + 1 == order.len());
+            run(step, push, order.get(i + 1));
         }
 
         let output = &self.resources.output;
@@ -540,7 +573,7 @@ impl Mssao {
         barriers.push(gpu::image_barrier(output.image, color, engine_reads, ImageAccess::COMPUTE_STORAGE));
         if self.state.images_fresh {
             let r = &self.resources;
-            let fresh = r.chain.iter().chain(&r.level_ao).chain(&r.history);
+            let fresh = r.chain.iter().chain(&r.level_ao).chain(&r.tiles).chain(&r.history);
             for image in fresh.chain([&r.dummy_chain, &r.dummy_ao]) {
                 barriers.push(gpu::image_barrier(image.image, color, FRESH, ImageAccess::COMPUTE_STORAGE));
             }

@@ -405,6 +405,47 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     common::finish(engine, module);
 }
 
+/// The samples pass runs only on the tiles that hold a texel whose radius reaches a sample that
+/// adds to its AO: each level's downsample lists as many tiles as the CPU twin counts, some
+/// level of the scene lists some tiles and not others, and the output is the CPU reference's
+/// (which computes every texel) within the 1e-3 of the other GPU-CPU comparisons.
+#[test]
+fn the_samples_pass_runs_on_the_tiles_whose_texels_reach_a_sample() {
+    let (w, h) = (96, 64);
+    let (mut engine, camera) = height_field_with_sky(w, h);
+    let mut module = engine.module(occlusion_settings()).unwrap();
+    let with_radius = |mut s: Settings, radius| {
+        (s.radius, s.temporal_weight, s.output) = (radius, None, OutputValue::Occlusion);
+        s
+    };
+    // High's levels add from its finest disc's edge outward: a larger radius reaches them.
+    let configurations = [
+        ("published", with_radius(occlusion_settings(), 0.3)),
+        ("Low", with_radius(Settings::preset(Preset::Low, 0.3), 0.3)),
+        ("High", with_radius(Settings::preset(Preset::High, 2.0), 2.0)),
+    ];
+    for (name, settings) in configurations {
+        module.set_settings(settings).unwrap();
+        let levels = module.levels().count;
+        engine.frame(&mut module, 0, camera, None).unwrap();
+        let output = engine.read_output(&module).unwrap();
+        let fc = engine.constants(&module, camera).unwrap();
+        let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
+        let expected = reference::listed_tiles(&fc, &cpu.chain, levels as usize - 1);
+        let listed = module.listed_tiles(0);
+        assert_eq!(&listed[..levels as usize], &expected[..], "{name}: tiles listed per level");
+        let partly = (1..levels as usize).any(|l| {
+            let tiles = cpu.chain[l - 1].width.div_ceil(8) * cpu.chain[l - 1].height.div_ceil(8);
+            0 < listed[l] && listed[l] < tiles
+        });
+        assert!(partly, "{name}: the scene should list some tiles of a level and leave others: {expected:?}");
+        eprintln!("{name}: tiles listed per level {:?}", &listed[..levels as usize]);
+        let d = output.iter().zip(&cpu.output).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        assert!(d <= 1e-3, "{name}: GPU and CPU reference differ by {d}");
+    }
+    common::finish(engine, module);
+}
+
 /// Every preset takes its levels from the view: at twice the resolution the same
 /// radius projects to twice the texels and the module dispatches one level more (the CPU twin's
 /// count at both sizes), more than a fixed count of 6 would allow, and the output is the CPU

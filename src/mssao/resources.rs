@@ -5,7 +5,7 @@
 use super::slots::Shared;
 use super::timestamps::queries_per_slot;
 use super::Config;
-use super::{CHAIN_FORMAT, HISTORY_FORMAT, LEVEL_AO_FORMAT, OUTPUT_FORMAT};
+use super::{CHAIN_FORMAT, HISTORY_FORMAT, LEVEL_AO_FORMAT, OUTPUT_FORMAT, TILES_FORMAT};
 use crate::error::{Result, VkContext};
 use crate::gpu::{self, ComputePipeline, DescriptorPool, GpuImage, ImageSpec};
 use crate::passes::{self, Binding, ModuleImage, Pass, ShaderVariant};
@@ -64,6 +64,8 @@ impl FrameSlot {
 pub(super) struct ExtentResources {
     pub(super) chain: Vec<GpuImage>,
     pub(super) level_ao: Vec<GpuImage>,
+    /// Per coarse level, its samples pass's tile list (downsample.comp).
+    pub(super) tiles: Vec<GpuImage>,
     pub(super) history: Vec<GpuImage>,
     pub(super) output: GpuImage,
     /// 1x1 stand-ins bound where a level has no coarser level.
@@ -93,6 +95,9 @@ impl ExtentResources {
         let full = (extent.width, extent.height);
         let specs: Vec<ImageSpec> = (coarse.iter().map(|&e| spec(CHAIN_FORMAT, e)))
             .chain(coarse.iter().map(|&e| spec(LEVEL_AO_FORMAT, e)))
+            .chain(
+                coarse.iter().map(|&(w, h)| spec(TILES_FORMAT, (w.div_ceil(passes::TILE), h.div_ceil(passes::TILE)))),
+            )
             .chain([spec(HISTORY_FORMAT, full), spec(HISTORY_FORMAT, full)])
             .chain([ImageSpec { usage: usage | vk::ImageUsageFlags::SAMPLED, ..spec(OUTPUT_FORMAT, full) }])
             .chain([spec(CHAIN_FORMAT, (1, 1)), spec(LEVEL_AO_FORMAT, (1, 1))])
@@ -100,7 +105,7 @@ impl ExtentResources {
         let (images, memory) = gpu::create_images_in_one_allocation(device, &shared.memory_properties, &specs)?;
         let mut images = images.into_iter();
         let mut take = |n: usize| images.by_ref().take(n).collect::<Vec<_>>();
-        let (chain, level_ao, history) = (take(coarse.len()), take(coarse.len()), take(2));
+        let (chain, level_ao, tiles, history) = (take(coarse.len()), take(coarse.len()), take(coarse.len()), take(2));
         let [output, dummy_chain, dummy_ao]: [GpuImage; 3] = take(3).try_into().expect("three images left");
         // Exactly the sets create_slot allocates, from the pipelines' own binding lists.
         let sets: Vec<_> = (passes::ALL.iter().zip(&pipelines.by_pass))
@@ -110,6 +115,7 @@ impl ExtentResources {
         let mut resources = Self {
             chain,
             level_ao,
+            tiles,
             history,
             output,
             dummy_chain,
@@ -169,7 +175,7 @@ impl ExtentResources {
                     for (binding, &what) in pass.bindings.iter().enumerate() {
                         match what {
                             Binding::FrameConstants => shared.write_uniform(device, set, binding as u32, slot),
-                            Binding::LevelDepths => shared.write_level_depths(device, set, binding as u32, slot),
+                            Binding::LevelPlan => shared.write_level_plan(device, set, binding as u32, slot),
                             // Written each frame (Mssao::write_inputs).
                             Binding::Engine(_) => {}
                             Binding::Reads(image) | Binding::Writes(image) => {
@@ -195,6 +201,7 @@ impl ExtentResources {
         match image {
             ModuleImage::Chain(r) => at(&self.chain, r.of(level)).unwrap_or(self.dummy_chain.view),
             ModuleImage::LevelAo(r) => at(&self.level_ao, r.of(level)).unwrap_or(self.dummy_ao.view),
+            ModuleImage::Tiles(r) => at(&self.tiles, r.of(level)).expect("tile lists exist at every coarse level"),
             ModuleImage::PreviousHistory => self.history[history_read].view,
             ModuleImage::CurrentHistory => self.history[1 - history_read].view,
             ModuleImage::Output => self.output.view,
@@ -203,7 +210,7 @@ impl ExtentResources {
 
     pub(super) fn all_images(&self) -> impl Iterator<Item = &GpuImage> {
         let rest = [&self.output, &self.dummy_chain, &self.dummy_ao];
-        self.chain.iter().chain(&self.level_ao).chain(&self.history).chain(rest)
+        self.chain.iter().chain(&self.level_ao).chain(&self.tiles).chain(&self.history).chain(rest)
     }
 
     pub(super) fn destroy(&self, device: &ash::Device) {

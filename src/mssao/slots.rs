@@ -1,7 +1,8 @@
 //! The frame slots' host-visible buffer: per slot, the frame constants the shaders read and the
-//! nearest eye depth of each level that the slot's last frame measured, which the module reads
-//! back through a persistent mapping (to leave out the levels no texel reaches). Also the
-//! module's one sampler, which lives as long as the buffer.
+//! level plan: the nearest eye depth of each level that the slot's last frame measured, which
+//! the module reads back through a persistent mapping (to leave out the levels no texel
+//! reaches), and each level's indirect dispatch of its samples pass, which the downsample fills
+//! (`glsl/level_plan.glsl`). Also the module's one sampler, which lives as long as the buffer.
 
 use crate::error::{Error, Result, VkContext};
 use crate::frame::FrameConstants;
@@ -12,18 +13,31 @@ use ash::vk;
 pub(super) struct Shared {
     pub(super) memory_properties: vk::PhysicalDeviceMemoryProperties,
     pub(super) sampler: vk::Sampler,
-    /// Per frame slot: its frame constants, then (at `level_depths_offset`) the nearest eye
-    /// depth of each level that its last frame measured.
+    /// Per frame slot: its frame constants, then (at `plan_offset`) its [`LevelPlan`].
     pub(super) slots: vk::Buffer,
     pub(super) slot_memory: vk::DeviceMemory,
     slot_mapped: *mut u8,
     slot_stride: u64,
-    level_depths_offset: u64,
+    plan_offset: u64,
 }
 
-/// Levels the per-slot nearest depths have room for (`Levels::Fixed` allows 16).
+/// Levels the per-slot plan has room for (`Levels::Fixed` allows 16).
 pub(super) const MAX_LEVELS: usize = 16;
-const LEVEL_DEPTHS_SIZE: u64 = (MAX_LEVELS * std::mem::size_of::<u32>()) as u64;
+
+/// Mirrors `LevelPlanData` of `glsl/level_plan.glsl` (std430).
+#[repr(C)]
+#[derive(Clone, Copy)]
+struct LevelPlan {
+    /// Per level, the nearest eye depth of its texels (float bits; [`NO_DEPTH`]: none).
+    nearest: [u32; MAX_LEVELS],
+    /// Per level, `vkCmdDispatchIndirect`'s workgroup counts (x, y, z) of its samples pass and
+    /// the number of tiles listed.
+    dispatch: [[u32; 4]; MAX_LEVELS],
+}
+
+/// The plan before a frame: no depth measured, no tile listed.
+const RESET_PLAN: LevelPlan = LevelPlan { nearest: [NO_DEPTH; MAX_LEVELS], dispatch: [[0, 0, 1, 0]; MAX_LEVELS] };
+const PLAN_SIZE: u64 = std::mem::size_of::<LevelPlan>() as u64;
 /// A level with no surface texel (the depths' reset value).
 const NO_DEPTH: u32 = u32::MAX;
 
@@ -45,7 +59,7 @@ impl Shared {
         let uniform_align = limits.min_uniform_buffer_offset_alignment.max(1);
         let storage_align = limits.min_storage_buffer_offset_alignment.max(1);
         let align_up = |size: u64, align: u64| size.div_ceil(align) * align;
-        let level_depths_offset = align_up(std::mem::size_of::<FrameConstants>() as u64, storage_align);
+        let plan_offset = align_up(std::mem::size_of::<FrameConstants>() as u64, storage_align);
         // Every handle starts null and destroying a null handle does nothing, so a failure
         // half-way destroys what exists and nothing else.
         let mut shared = Self {
@@ -54,12 +68,14 @@ impl Shared {
             slots: vk::Buffer::null(),
             slot_memory: vk::DeviceMemory::null(),
             slot_mapped: std::ptr::null_mut(),
-            slot_stride: align_up(level_depths_offset + LEVEL_DEPTHS_SIZE, uniform_align.max(storage_align)),
-            level_depths_offset,
+            slot_stride: align_up(plan_offset + PLAN_SIZE, uniform_align.max(storage_align)),
+            plan_offset,
         };
         let made = (|| {
             let size = shared.slot_stride * u64::from(frames);
-            let usage = vk::BufferUsageFlags::UNIFORM_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER;
+            let usage = vk::BufferUsageFlags::UNIFORM_BUFFER
+                | vk::BufferUsageFlags::STORAGE_BUFFER
+                | vk::BufferUsageFlags::INDIRECT_BUFFER;
             let info = vk::BufferCreateInfo::default().size(size).usage(usage);
             shared.slots = unsafe { device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
             let req = unsafe { device.get_buffer_memory_requirements(shared.slots) };
@@ -74,7 +90,7 @@ impl Shared {
                     .vk("vkMapMemory")?
                     .cast();
             for slot in 0..frames as usize {
-                shared.reset_level_depths(slot);
+                shared.reset_plan(slot);
             }
             Ok(())
         })();
@@ -102,32 +118,50 @@ impl Shared {
         );
     }
 
-    /// Points `binding` of `set` at frame slot `slot`'s nearest depths.
-    pub(super) fn write_level_depths(&self, device: &ash::Device, set: vk::DescriptorSet, binding: u32, slot: u32) {
-        let offset = u64::from(slot) * self.slot_stride + self.level_depths_offset;
+    /// Points `binding` of `set` at frame slot `slot`'s level plan.
+    pub(super) fn write_level_plan(&self, device: &ash::Device, set: vk::DescriptorSet, binding: u32, slot: u32) {
         let ty = vk::DescriptorType::STORAGE_BUFFER;
-        gpu::write_buffer_descriptor(device, set, binding, ty, self.slots, offset, LEVEL_DEPTHS_SIZE);
+        gpu::write_buffer_descriptor(device, set, binding, ty, self.slots, self.plan_start(slot as usize), PLAN_SIZE);
     }
 
-    fn level_depths_ptr(&self, slot: usize) -> *mut u32 {
-        // SAFETY: the mapping covers every slot's region.
-        unsafe { self.slot_mapped.add(slot * self.slot_stride as usize + self.level_depths_offset as usize).cast() }
+    fn plan_start(&self, slot: usize) -> u64 {
+        slot as u64 * self.slot_stride + self.plan_offset
+    }
+
+    /// Where in [`Shared::slots`] the indirect dispatch of `level`'s samples pass in slot
+    /// `slot` lies.
+    pub(super) fn dispatch_offset(&self, slot: usize, level: usize) -> u64 {
+        self.plan_start(slot) + std::mem::offset_of!(LevelPlan, dispatch) as u64 + (level * 16) as u64
+    }
+
+    fn plan(&self, slot: usize) -> LevelPlan {
+        // SAFETY: the mapping covers every slot's region; the engine guarantees the GPU is done
+        // with this slot's previous frame (FrameInputs::frame_index), whose last barrier made
+        // its writes visible to the host.
+        unsafe { std::ptr::read_volatile(self.slot_mapped.add(self.plan_start(slot) as usize).cast::<LevelPlan>()) }
     }
 
     /// The nearest eye depth of each level (index = level) that slot `slot`'s last frame
     /// measured; `None` for a level without a surface texel.
     pub(super) fn level_depths(&self, slot: usize) -> [Option<f32>; MAX_LEVELS] {
-        // SAFETY: the engine guarantees the GPU is done with this slot's previous frame
-        // (FrameInputs::frame_index), whose last barrier made its writes visible to the host.
-        let bits = unsafe { std::ptr::read_volatile(self.level_depths_ptr(slot).cast::<[u32; MAX_LEVELS]>()) };
-        bits.map(|b| (b != NO_DEPTH).then(|| f32::from_bits(b)))
+        self.plan(slot).nearest.map(|b| (b != NO_DEPTH).then(|| f32::from_bits(b)))
     }
 
-    /// Clears slot `slot`'s nearest depths for the frame about to be recorded there.
-    pub(super) fn reset_level_depths(&mut self, slot: usize) {
-        // SAFETY: as for level_depths; the submission makes the host write visible to the GPU.
+    /// The tiles each level's downsample listed for its samples pass in slot `slot`'s last
+    /// frame (index = level).
+    #[cfg(feature = "harness")]
+    pub(super) fn listed_tiles(&self, slot: usize) -> [u32; MAX_LEVELS] {
+        self.plan(slot).dispatch.map(|d| d[3])
+    }
+
+    /// Resets slot `slot`'s plan for the frame about to be recorded there.
+    pub(super) fn reset_plan(&mut self, slot: usize) {
+        // SAFETY: as for plan; the submission makes the host write visible to the GPU.
         unsafe {
-            std::ptr::write_volatile(self.level_depths_ptr(slot).cast::<[u32; MAX_LEVELS]>(), [NO_DEPTH; MAX_LEVELS])
+            std::ptr::write_volatile(
+                self.slot_mapped.add(self.plan_start(slot) as usize).cast::<LevelPlan>(),
+                RESET_PLAN,
+            )
         };
     }
 

@@ -5,10 +5,12 @@
 //! beyond the texel's radius masked out; `Mssao::record` picks one per level ([`GridWalk`]).
 //!
 //! The raw (AO, count) goes into this frame's history image, which the finest pass overwrites
-//! only after every coarse level has been blurred: the split costs no memory of its own.
+//! only after every coarse level has been blurred: the split costs no memory of its own. Both
+//! are dispatched indirectly over the tiles that the level's downsample listed, those holding
+//! a texel whose radius reaches a sample that adds to its AO.
 
 use super::Binding::{self, FrameConstants, Reads, Writes};
-use super::ModuleImage::{Chain, CurrentHistory};
+use super::ModuleImage::{Chain, CurrentHistory, Tiles};
 use super::Relative::This;
 use super::{Constant, Pass, PassConstant, RunsAt};
 
@@ -26,7 +28,7 @@ pub static WHOLE_GRID: Pass = Pass {
 
 const WALK: Pass = Pass {
     shader: crate::shaders::COARSE_AO_COMP,
-    group: 8,
+    group: super::TILE,
     block: 1,
     runs_at: RunsAt::CoarseLevels,
     bindings: BINDINGS,
@@ -35,7 +37,7 @@ const WALK: Pass = Pass {
     timing: "samples",
 };
 
-const BINDINGS: &[Binding] = &[FrameConstants, Reads(Chain(This)), Writes(CurrentHistory)];
+const BINDINGS: &[Binding] = &[FrameConstants, Reads(Chain(This)), Writes(CurrentHistory), Binding::LevelPlan, Reads(Tiles(This))];
 
 /// How a coarse level's AO walks its grid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -4,14 +4,14 @@
 
 use super::Binding::{self, Engine, Reads, Writes};
 use super::EngineImage::{Depth, Normal};
-use super::ModuleImage::Chain;
+use super::ModuleImage::{Chain, Tiles};
 use super::Relative::{Finer, This};
 use super::{Constant, Pass, PassConstant, RunsAt};
 
 /// The downsample writing level 1, from the engine's images.
 pub static FIRST: Pass = Pass {
     shader: crate::shaders::DOWNSAMPLE_COMP,
-    group: 8,
+    group: super::TILE,
     block: 1,
     runs_at: RunsAt::FirstCoarseLevel,
     // Both passes keep every binding: the SPIR-V uses those of both levels (Vulkan's static
@@ -25,7 +25,7 @@ pub static FIRST: Pass = Pass {
 /// The downsample writing levels 2 and deeper, each from the level below it.
 pub static DEEPER: Pass = Pass {
     shader: crate::shaders::DOWNSAMPLE_COMP,
-    group: 8,
+    group: super::TILE,
     block: 1,
     runs_at: RunsAt::DeeperCoarseLevels,
     // The engine's images stay bound, unread.
@@ -41,7 +41,8 @@ const BINDINGS: &[Binding] = &[
     Engine(Normal),
     Reads(Chain(Finer)),
     Writes(Chain(This)),
-    Binding::LevelDepths,
+    Binding::LevelPlan,
+    Writes(Tiles(This)),
 ];
 
 /// The downsample writing chain level `level` (1 or deeper).

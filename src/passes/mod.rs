@@ -40,6 +40,10 @@ pub use coarse_ao::GridWalk;
 use ash::vk;
 use std::ops::Range;
 
+/// The side of a tile of the samples pass's indirect dispatch, in texels of its level: the
+/// workgroup of both the downsample that lists the tiles and the samples pass.
+pub const TILE: u32 = 8;
+
 /// Every pass, in the order their pipelines are created.
 pub static ALL: [&Pass; 6] = [
     &downsample::FIRST,
@@ -145,9 +149,10 @@ pub enum RunsAt {
 pub enum Binding {
     /// The frame constants (`uniform Frame`): this frame slot's part of the uniform buffer.
     FrameConstants,
-    /// The nearest eye depth of each level (`buffer LevelDepths`), as a storage buffer: this
-    /// frame slot's part of the host-visible buffer the module reads back.
-    LevelDepths,
+    /// Each level's nearest eye depth and the indirect dispatch of its samples pass (`buffer
+    /// LevelPlan`, `glsl/level_plan.glsl`), as a storage buffer: this frame slot's part of the
+    /// host-visible buffer the module resets before the frame and reads back after it.
+    LevelPlan,
     /// An engine input, fetched through the module's immutable nearest sampler (written each
     /// frame, since the engine may hand in new images).
     Engine(EngineImage),
@@ -175,6 +180,9 @@ pub enum ModuleImage {
     Chain(Relative),
     /// The (max, average, count) of a level.
     LevelAo(Relative),
+    /// The tiles of a level whose samples pass runs (`TILE` x `TILE` texels each), listed by
+    /// its downsample.
+    Tiles(Relative),
     /// Last frame's history.
     PreviousHistory,
     /// This frame's history.
@@ -433,7 +441,7 @@ impl Binding {
     fn descriptor_type(self) -> vk::DescriptorType {
         match self {
             Binding::FrameConstants => vk::DescriptorType::UNIFORM_BUFFER,
-            Binding::LevelDepths => vk::DescriptorType::STORAGE_BUFFER,
+            Binding::LevelPlan => vk::DescriptorType::STORAGE_BUFFER,
             Binding::Engine(_) => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
             Binding::Reads(_) | Binding::Writes(_) => vk::DescriptorType::STORAGE_IMAGE,
         }
