@@ -435,15 +435,8 @@ impl ComputePipeline {
         extent: vk::Extent2D,
         group: u32,
     ) {
-        debug_assert_eq!(push.len() as u32, self.push_size);
-        unsafe {
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
-            device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &[set], &[]);
-            if !push.is_empty() {
-                device.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
-            }
-            device.cmd_dispatch(cmd, extent.width.div_ceil(group), extent.height.div_ceil(group), 1);
-        }
+        self.bind(device, cmd, set, push);
+        unsafe { device.cmd_dispatch(cmd, extent.width.div_ceil(group), extent.height.div_ceil(group), 1) };
     }
 
     /// Binds the pipeline and `set`, pushes `push` and dispatches the workgroup counts that
@@ -457,6 +450,11 @@ impl ComputePipeline {
         buffer: vk::Buffer,
         offset: u64,
     ) {
+        self.bind(device, cmd, set, push);
+        unsafe { device.cmd_dispatch_indirect(cmd, buffer, offset) };
+    }
+
+    fn bind(&self, device: &ash::Device, cmd: vk::CommandBuffer, set: vk::DescriptorSet, push: &[u8]) {
         debug_assert_eq!(push.len() as u32, self.push_size);
         unsafe {
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
@@ -464,7 +462,6 @@ impl ComputePipeline {
             if !push.is_empty() {
                 device.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
             }
-            device.cmd_dispatch_indirect(cmd, buffer, offset);
         }
     }
 

@@ -18,8 +18,8 @@
 //!
 //! | pass | shader | reads | writes |
 //! |---|---|---|---|
-//! | [`downsample`] | `glsl/downsample.comp` | engine depth + normal (level 1, `FIRST`) or chain level i-1 (`DEEPER`) | chain level i |
-//! | [`coarse_ao`] | `glsl/coarse_ao.comp` | chain level i | raw AO of level i (in this frame's history image); its grid walked bounded (`BOUNDED`) or whole (`WHOLE_GRID`) |
+//! | [`downsample`] | `glsl/downsample.comp` | engine depth + normal (level 1, `FIRST`) or chain level i-1 (`DEEPER`) | chain level i; its nearest depth, and its tiles that reach a sample with their workgroup count (the level plan) |
+//! | [`coarse_ao`] | `glsl/coarse_ao.comp` | chain level i, its listed tiles | raw AO of level i's listed tiles (in this frame's history image), dispatched indirectly; its grid walked bounded (`BOUNDED`) or whole (`WHOLE_GRID`) |
 //! | [`coarse_level`] | `glsl/coarse_level.comp` | chain + raw AO of level i, chain + AO of level i+1 | AO of level i |
 //! | [`finest_level`] | `glsl/finest_level.comp` | engine depth + normal, chain + AO of level 1, history | output, history |
 //!
