@@ -127,6 +127,12 @@ fn samples_per_pixel(
     for (level, next) in (1..).zip(reference::downsample_chain(fc, gbuffer, levels)) {
         let mut level_walked = 0.0f64;
         let mut reaches = false;
+        // The samples pass runs on the listed tiles only.
+        let tiles_x = next.width.div_ceil(reference::TILE);
+        let listed: Vec<bool> = (0..next.height.div_ceil(reference::TILE))
+            .flat_map(|ty| (0..tiles_x).map(move |tx| [tx, ty].map(|t| t * reference::TILE)))
+            .map(|corner| reference::tile_listed(fc, level, &next, corner))
+            .collect();
         for y in 0..next.height as i32 {
             for x in 0..next.width as i32 {
                 let i = (y as u32 * next.width + x as u32) as usize;
@@ -134,8 +140,8 @@ fn samples_per_pixel(
                 let taken = reference::ao_grid(fc, &next, [x, y], d, n)[1];
                 required += f64::from(taken);
                 reaches |= taken > 0.0;
-                // The samples pass runs on the listed tiles only.
-                if d != 0.0 && reference::tile_listed(fc, level, &next, [x as u32, y as u32]) {
+                let tile = (y as u32 / reference::TILE * tiles_x + x as u32 / reference::TILE) as usize;
+                if d != 0.0 && listed[tile] {
                     // The bounded loops walk the texel's grid offsets up to its radius, as
                     // glsl/level_ao.glsl bounds them: the horizon estimator's rows only
                     // within the disc, and none when its ring is empty. The whole walk takes
@@ -264,7 +270,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "case": case.name, "radius": case.radius, "sky_fraction": sky,
             "samples_within_radius_per_pixel": required, "samples_walked_per_pixel": walked,
             "levels_reaching_a_sample": used_levels, "levels_dispatched": module.levels_dispatched(),
-            "whole_grid_levels": whole_grid_levels, "tiles_listed": &module.listed_tiles(0)[..levels as usize],
+            "whole_grid_levels": whole_grid_levels, "tiles_listed": module.listed_tiles(0).map(|t| t[..levels as usize].to_vec()),
             "width": w, "height": h, "floor_ms": floor_median, "total_ms": total,
             "ratio_to_floor": total / floor_median, "passes": passes, "submit_to_fence_ms": wall,
             "bytes_per_pixel": bytes_per_pixel, "levels": module.levels().count,

@@ -38,8 +38,9 @@ LevelBlock level_block(ivec2 b, ivec2 extent) {
         uvec2 g = imageLoad(chain, c).xy;
         block.depth[k] = in_level ? uintBitsToFloat(g.x) : 0.0;
         block.normal[k] = decode_normal(g.y);
-        // A texel beyond the reach depth takes no sample (AO and count 0), and the samples
-        // pass did not run on a tile of only such texels: its raw AO is not this frame's.
+        // A texel beyond the reach depth takes no sample that adds to its AO (its AO is 0; the
+        // horizon estimator's count, which the combine does not read, may not be), and the
+        // samples pass did not run on a tile of only such texels: its raw AO is not this frame's.
         bool samples = block.depth[k] != 0.0 && block.depth[k] <= pc.reach_depth;
         block.raw[k] = samples ? unpack_raw_ao(imageLoad(raw_ao, c).x) : vec2(0.0);
     }

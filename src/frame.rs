@@ -248,8 +248,8 @@ impl FrameConstants {
     }
 
     /// The eye depth up to which the projected radius at a level of scale `scale` reaches
-    /// `texels` (a thousandth short of it, so that no texel at or beyond the radius falls
-    /// outside by rounding); 0 where the cap keeps every radius below it.
+    /// `texels`, taken a thousandth short of it so that rounding leaves out no texel whose
+    /// radius reaches `texels`; 0 where the cap keeps every radius below it.
     pub fn reach_depth(&self, scale: u32, texels: f32) -> f32 {
         let short = texels * (1.0 - 1e-3);
         if short > self.max_radius_pixels {
@@ -483,6 +483,40 @@ mod tests {
             (clip.y / clip.w + 1.0) * 0.5 * h as f32
         };
         (pixel_y(Vec3::new(0.2, 0.1 + d_max, -d)) - pixel_y(Vec3::new(0.2, 0.1, -d))).abs() / scale as f32
+    }
+
+    /// Every depth whose radius on screen reaches `texels` lies within the reach depth, and a
+    /// little beyond it the radius falls short of them (which is what lets the samples pass
+    /// skip those texels); 0 where the cap keeps every radius below them.
+    #[test]
+    fn the_reach_depth_is_where_the_measured_radius_falls_to_the_given_texels() {
+        for (w, h) in EXTENTS {
+            for (name, projection, depth) in projections(w, h) {
+                for (radius, r_max) in [(1.0, 8.0), (0.3, 5.0), (2.5, 3.0)] {
+                    let s = settings_with(|s| {
+                        s.depth = depth;
+                        s.radius = radius;
+                        s.r_max = r_max;
+                    });
+                    let fc = constants(&s, Camera { view: Mat4::IDENTITY, projection }, None, w, h);
+                    for scale in [2u32, 4, 16] {
+                        for texels in [1.0f32, 2f32.sqrt(), 10f32.sqrt(), 18f32.sqrt()] {
+                            let reach = fc.reach_depth(scale, texels);
+                            let label = format!("{name} {w}x{h}, d_max {radius}, r_max {r_max}, scale {scale}, {texels} texels");
+                            if texels > r_max {
+                                assert_eq!(reach, 0.0, "{label}: the cap is below the texels");
+                                continue;
+                            }
+                            // The radius on screen falls as 1 / depth: it is `texels` at this depth.
+                            let exact = measured_radius(projection, h, 1.0, radius, scale) / texels;
+                            assert!(exact <= reach && reach <= 1.0011 * exact, "{label}: reach {reach}, exact {exact}");
+                            let beyond = fc.projected_radius(1.0001 * reach, scale);
+                            assert!(beyond < texels, "{label}: the radius {beyond} beyond the reach depth");
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -270,8 +270,9 @@ impl Mssao {
     #[cfg(feature = "harness")]
     /// How many tiles each coarse level's samples pass ran on (index = level) in the last frame
     /// recorded into slot `slot`, for tests and the bench; read once the GPU is done with it.
-    pub fn listed_tiles(&self, slot: usize) -> [u32; 16] {
-        self.shared.listed_tiles(slot)
+    /// `None` for a slot the module does not have.
+    pub fn listed_tiles(&self, slot: usize) -> Option<[u32; 16]> {
+        (slot < self.resources.slots.len()).then(|| self.shared.listed_tiles(slot))
     }
 
     /// The level count in use and why it was chosen.

@@ -198,3 +198,17 @@ fn the_whole_grid_walk_covers_the_largest_cap() {
     s.r_max = mssao::settings::MAX_R_MAX + 0.5;
     assert!(s.validate().is_err(), "r_max beyond MAX_R_MAX must be refused");
 }
+
+/// The samples pass runs on the tiles that the downsample lists, one per workgroup of each: both
+/// shaders' workgroups must be the tile of `passes::TILE`.
+#[test]
+fn the_tile_is_the_workgroup_of_the_downsample_and_of_the_samples_pass() {
+    let tile = mssao::reference::TILE;
+    let downsample = read("glsl/downsample.comp");
+    let local_size = format!("layout(local_size_x = {tile}, local_size_y = {tile}) in;");
+    assert!(downsample.lines().any(|l| l.trim() == local_size), "glsl/downsample.comp: {local_size}");
+    let samples = read("glsl/coarse_ao.comp");
+    let group = format!("const int GROUP_SIZE = {tile};");
+    assert!(samples.lines().any(|l| l.trim() == group), "glsl/coarse_ao.comp: {group}");
+    assert!(samples.contains("layout(local_size_x = GROUP_SIZE, local_size_y = GROUP_SIZE) in;"));
+}

@@ -418,24 +418,28 @@ fn the_samples_pass_runs_on_the_tiles_whose_texels_reach_a_sample() {
         (s.radius, s.temporal_weight, s.output) = (radius, None, OutputValue::Occlusion);
         s
     };
-    // High's levels add from its finest disc's edge outward: a larger radius reaches them.
+    // High's levels add from its finest disc's edge outward: a larger radius reaches them. It
+    // runs first, so that the raw AO image holds its values where the others skip tiles; the
+    // frames alternate between the two slots.
     let configurations = [
+        ("High", with_radius(Settings::preset(Preset::High, 2.0), 2.0)),
         ("published", with_radius(occlusion_settings(), 0.3)),
         ("Low", with_radius(Settings::preset(Preset::Low, 0.3), 0.3)),
-        ("High", with_radius(Settings::preset(Preset::High, 2.0), 2.0)),
     ];
-    for (name, settings) in configurations {
+    for (i, (name, settings)) in configurations.into_iter().enumerate() {
+        let slot = i % 2;
         module.set_settings(settings).unwrap();
         let levels = module.levels().count;
-        engine.frame(&mut module, 0, camera, None).unwrap();
+        engine.frame(&mut module, slot, camera, None).unwrap();
         let output = engine.read_output(&module).unwrap();
         let fc = engine.constants(&module, camera).unwrap();
         let cpu = reference::run_frame(&fc, &engine.gbuffer, levels, &[]);
         let expected = reference::listed_tiles(&fc, &cpu.chain, levels as usize - 1);
-        let listed = module.listed_tiles(0);
+        let listed = module.listed_tiles(slot).expect("the module has two slots");
         assert_eq!(&listed[..levels as usize], &expected[..], "{name}: tiles listed per level");
         let partly = (1..levels as usize).any(|l| {
-            let tiles = cpu.chain[l - 1].width.div_ceil(8) * cpu.chain[l - 1].height.div_ceil(8);
+            let tiles =
+                cpu.chain[l - 1].width.div_ceil(reference::TILE) * cpu.chain[l - 1].height.div_ceil(reference::TILE);
             0 < listed[l] && listed[l] < tiles
         });
         assert!(partly, "{name}: the scene should list some tiles of a level and leave others: {expected:?}");

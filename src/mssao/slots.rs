@@ -131,7 +131,8 @@ impl Shared {
     /// Where in [`Shared::slots`] the indirect dispatch of `level`'s samples pass in slot
     /// `slot` lies.
     pub(super) fn dispatch_offset(&self, slot: usize, level: usize) -> u64 {
-        self.plan_start(slot) + std::mem::offset_of!(LevelPlan, dispatch) as u64 + (level * 16) as u64
+        self.plan_start(slot)
+            + (std::mem::offset_of!(LevelPlan, dispatch) + level * std::mem::size_of::<[u32; 4]>()) as u64
     }
 
     fn plan(&self, slot: usize) -> LevelPlan {

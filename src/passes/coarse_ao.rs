@@ -5,9 +5,10 @@
 //! beyond the texel's radius masked out; `Mssao::record` picks one per level ([`GridWalk`]).
 //!
 //! The raw (AO, count) goes into this frame's history image, which the finest pass overwrites
-//! only after every coarse level has been blurred: the split costs no memory of its own. Both
-//! are dispatched indirectly over the tiles that the level's downsample listed, those holding
-//! a texel whose radius reaches a sample that adds to its AO.
+//! only after every coarse level has been blurred: the split costs no memory of its own.
+//! [`BOUNDED`] and [`WHOLE_GRID`] alike are dispatched indirectly over the tiles that the
+//! level's downsample listed, those holding a texel whose radius reaches a sample that adds to
+//! its AO.
 
 use super::Binding::{self, FrameConstants, Reads, Writes};
 use super::ModuleImage::{Chain, CurrentHistory, Tiles};

@@ -233,12 +233,15 @@ pub fn whole_grid_levels(fc: &CpuFrame, chain: &[ChainLevel], dispatched: u32) -
         .fold(0, |mask, (i, _)| mask | 1 << (i + 1))
 }
 
-/// The tiles (`passes::TILE` x `TILE` texels) of each coarse level (index = level; 0 for level
+/// The side of the samples pass's tiles, in texels of their level.
+pub use crate::passes::TILE;
+
+/// The tiles (`TILE` x `TILE` texels) of each coarse level (index = level; 0 for level
 /// 0) that hold a texel within the level's reach depth, as the downsample lists them for the
 /// samples pass (twin of the count in the plan, `Mssao::listed_tiles`), for the first
 /// `downsampled` coarse levels of `chain`.
 pub fn listed_tiles(fc: &CpuFrame, chain: &[ChainLevel], downsampled: usize) -> Vec<u32> {
-    let tile = crate::passes::TILE;
+    let tile = TILE;
     let listed = |(l, level): (usize, &ChainLevel)| {
         let (tiles_x, tiles_y) = (level.width.div_ceil(tile), level.height.div_ceil(tile));
         let tiles = (0..tiles_y).flat_map(|ty| (0..tiles_x).map(move |tx| [tx * tile, ty * tile]));
@@ -251,7 +254,7 @@ pub fn listed_tiles(fc: &CpuFrame, chain: &[ChainLevel], downsampled: usize) -> 
 /// the samples pass: some texel of it lies within the level's reach depth, up to which a
 /// texel's radius reaches a sample that adds to its AO (`settings::first_sample_radius`).
 pub fn tile_listed(fc: &CpuFrame, l: usize, level: &ChainLevel, p: [u32; 2]) -> bool {
-    let (v, r_max, tile) = (&fc.variant, fc.constants.max_radius_pixels, crate::passes::TILE);
+    let (v, r_max, tile) = (&fc.variant, fc.constants.max_radius_pixels, TILE);
     let first = crate::settings::first_sample_radius(v.estimator, r_max, v.finest_samples, l);
     let reach = fc.constants.reach_depth(level.scale, first);
     let [x0, y0] = p.map(|c| c / tile * tile);
