@@ -4,7 +4,7 @@
 // (AO, sample count) for coarse_level.comp's blur. One invocation per texel and no workgroup
 // memory: a texel's AO is computed once, not again by every neighbouring tile that blurs it.
 // Dispatched indirectly over the tiles the downsample listed (those holding a texel that can
-// take a sample), the rest of the level is never run.
+// take a sample); the rest of the level is not run.
 // CPU twin: ao_grid in src/reference/ao.rs.
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
