@@ -4,18 +4,21 @@
 //! ## The frame (what [`Mssao::record`] records)
 //!
 //! ```text
-//! engine depth + normal ─► downsample ► chain 1 ► downsample ► chain 2 … chain L-1
-//! chain L-1            ─► coarse level L-1 ─► AO L-1 (max, avg, count)
-//! chain i, chain+AO i+1 ─► coarse level i  ─► AO i            (i = L-2 … 1)
+//! engine depth + normal ─► downsample ► chain 1, tiles 1 ► downsample ► chain 2, tiles 2 …
+//! chain i + tiles i               ─► coarse AO i (indirect, over the listed tiles) ─► raw AO i
+//! chain + raw AO i, chain + AO i+1 ─► coarse level i ─► AO i (max, avg, count)  (i = L-1 … 1)
 //! engine depth + normal, chain+AO 1, history[read] ─► finest level ─► output, history[write]
 //! ```
 //!
-//! Every arrow is a compute dispatch followed by one compute-to-compute memory barrier, in the
-//! order of [`passes::frame_order`].
+//! Every arrow is a compute dispatch followed by one memory barrier (compute to compute, and
+//! after the last downsample to the indirect-command read too), in the order of
+//! [`passes::frame_order`]. The raw AO of each level lives in history[write] until the finest
+//! level overwrites it.
 //!
 //! This file: the public types, the module's lifecycle (`new`, `resize`, `set_settings`,
 //! `destroy`) and `record` with its barriers. Beside it, one concern each:
-//! - `slots`: the frame slots' host-visible buffer (constants ring, nearest-depth read-back);
+//! - `slots`: the frame slots' host-visible buffer (constants ring, level plan: the nearest
+//!   depths read back and the samples passes' indirect dispatches);
 //! - `resources`: the pipelines and the extent's images, descriptor sets and queries;
 //! - `state`: where the module stands between frames (fresh images, history, measured depths);
 //! - `timestamps`: the timestamp queries and [`Mssao::timings`];

@@ -34,6 +34,7 @@ impl Mssao {
         let mut images: Vec<(&GpuImage, String)> = Vec::new();
         images.extend(r.chain.iter().enumerate().map(|(i, im)| (im, format!("mssao chain {}", i + 1))));
         images.extend(r.level_ao.iter().enumerate().map(|(i, im)| (im, format!("mssao level {} AO", i + 1))));
+        images.extend(r.tiles.iter().enumerate().map(|(i, im)| (im, format!("mssao level {} tiles", i + 1))));
         images.extend(r.history.iter().enumerate().map(|(i, im)| (im, format!("mssao history {i}"))));
         images.push((&r.output, "mssao output".into()));
         images.push((&r.dummy_chain, "mssao 1x1 chain stand-in".into()));
