@@ -238,12 +238,12 @@ pub enum Preset {
     /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 4, not interleaved, the
     /// horizon estimator, no finest samples (the full-resolution level only upsamples): 0.067 /
     /// 0.125 / 0.062 (0.076 / 0.134 / 0.070), more accurate than Blizzard with 8 samples (0.079
-    /// / 0.137 / 0.073) in 0.6-0.72x its time (0.77-0.99x at 512x512). `r_max` 4 is the
+    /// / 0.137 / 0.073) in 0.43-0.54x its time (0.60-0.90x at 512x512, two runs). `r_max` 4 is the
     /// smallest integer cap whose ring at the capped levels (beyond half the finer level's
     /// radius, 2 texels) holds grid offsets: 8 of its 12; at 3 the ring holds none.
     Low,
     /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.064 / 0.121 /
-    /// 0.060 (0.074 / 0.128 / 0.068), at 0.69-0.75x Blizzard 8's time (0.85-0.95x at 512x512).
+    /// 0.060 (0.074 / 0.128 / 0.068), at 0.51-0.61x Blizzard 8's time (0.63-0.91x at 512x512).
     /// In both each texel's octants take its whole disc, where an interleaved quarter leaves
     /// most octants one sample or none (the horizon estimator's interleaving bias; with
     /// `interleave` Medium's settings give 0.075 / 0.140 / 0.070). With no finest samples
@@ -261,7 +261,7 @@ pub enum Preset {
     High,
     /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.111 / 0.052 (0.060 / 0.112
     /// / 0.050), below every peer configuration of the evaluation on the three scenes (HBAO with
-    /// 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.66-0.78x its time. Along its lines
+    /// 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.57-0.73x its time. Along its lines
     /// more samples only refine the integral.
     Ultra,
 }
