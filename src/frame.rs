@@ -485,11 +485,11 @@ mod tests {
         (pixel_y(Vec3::new(0.2, 0.1 + d_max, -d)) - pixel_y(Vec3::new(0.2, 0.1, -d))).abs() / scale as f32
     }
 
-    /// Every depth whose radius on screen reaches `texels` lies within the reach depth, and a
-    /// little beyond it the radius falls short of them (which is what lets the samples pass
-    /// skip those texels); 0 where the cap keeps every radius below them.
-    #[test]
-    fn the_reach_depth_is_where_the_measured_radius_falls_to_the_given_texels() {
+    /// Frame constants over every extent, projection and depth convention, each with three radii
+    /// and caps, for the tests of the projected radius: (label, height, projection, d_max,
+    /// r_max, constants).
+    fn radius_cases() -> Vec<(String, u32, Mat4, f32, f32, FrameConstants)> {
+        let mut cases = Vec::new();
         for (w, h) in EXTENTS {
             for (name, projection, depth) in projections(w, h) {
                 for (radius, r_max) in [(1.0, 8.0), (0.3, 5.0), (2.5, 3.0)] {
@@ -499,21 +499,32 @@ mod tests {
                         s.r_max = r_max;
                     });
                     let fc = constants(&s, Camera { view: Mat4::IDENTITY, projection }, None, w, h);
-                    for scale in [2u32, 4, 16] {
-                        for texels in [1.0f32, 2f32.sqrt(), 10f32.sqrt(), 18f32.sqrt()] {
-                            let reach = fc.reach_depth(scale, texels);
-                            let label = format!("{name} {w}x{h}, d_max {radius}, r_max {r_max}, scale {scale}, {texels} texels");
-                            if texels > r_max {
-                                assert_eq!(reach, 0.0, "{label}: the cap is below the texels");
-                                continue;
-                            }
-                            // The radius on screen falls as 1 / depth: it is `texels` at this depth.
-                            let exact = measured_radius(projection, h, 1.0, radius, scale) / texels;
-                            assert!(exact <= reach && reach <= 1.0011 * exact, "{label}: reach {reach}, exact {exact}");
-                            let beyond = fc.projected_radius(1.0001 * reach, scale);
-                            assert!(beyond < texels, "{label}: the radius {beyond} beyond the reach depth");
-                        }
+                    cases.push((format!("{name} {w}x{h}, d_max {radius}, r_max {r_max}"), h, projection, radius, r_max, fc));
+                }
+            }
+        }
+        cases
+    }
+
+    /// Every depth whose radius on screen reaches `texels` lies within the reach depth, and a
+    /// little beyond it the radius falls short of them (which is what lets the samples pass
+    /// skip those texels); 0 where the cap keeps every radius below them.
+    #[test]
+    fn the_reach_depth_is_where_the_measured_radius_falls_to_the_given_texels() {
+        for (case, h, projection, radius, r_max, fc) in radius_cases() {
+            for scale in [2u32, 4, 16] {
+                for texels in [1.0f32, 2f32.sqrt(), 10f32.sqrt(), 18f32.sqrt()] {
+                    let reach = fc.reach_depth(scale, texels);
+                    let label = format!("{case}, scale {scale}, {texels} texels");
+                    if texels > r_max {
+                        assert_eq!(reach, 0.0, "{label}: the cap is below the texels");
+                        continue;
                     }
+                    // The radius on screen falls as 1 / depth: it is `texels` at this depth.
+                    let exact = measured_radius(projection, h, 1.0, radius, scale) / texels;
+                    assert!(exact <= reach && reach <= 1.0011 * exact, "{label}: reach {reach}, exact {exact}");
+                    let beyond = fc.projected_radius(1.0001 * reach, scale);
+                    assert!(beyond < texels, "{label}: the radius {beyond} beyond the reach depth");
                 }
             }
         }
@@ -521,25 +532,12 @@ mod tests {
 
     #[test]
     fn projected_radius_is_the_radius_measured_on_screen_capped_at_r_max() {
-        for (w, h) in EXTENTS {
-            for (name, projection, depth) in projections(w, h) {
-                for (radius, r_max) in [(1.0, 8.0), (0.3, 5.0), (2.5, 3.0)] {
-                    let s = settings_with(|s| {
-                        s.depth = depth;
-                        s.radius = radius;
-                        s.r_max = r_max;
-                    });
-                    let fc = constants(&s, Camera { view: Mat4::IDENTITY, projection }, None, w, h);
-                    for scale in [1u32, 2, 4, 16] {
-                        for d in [0.5f32, 3.0, 40.0] {
-                            let want = measured_radius(projection, h, d, radius, scale).min(r_max);
-                            let got = fc.projected_radius(d, scale);
-                            assert!(
-                                (got - want).abs() <= 1e-4 * want.max(1.0),
-                                "{name} {w}x{h}, d_max {radius}, scale {scale}, depth {d}: {got} != {want}"
-                            );
-                        }
-                    }
+        for (case, h, projection, radius, r_max, fc) in radius_cases() {
+            for scale in [1u32, 2, 4, 16] {
+                for d in [0.5f32, 3.0, 40.0] {
+                    let want = measured_radius(projection, h, d, radius, scale).min(r_max);
+                    let got = fc.projected_radius(d, scale);
+                    assert!((got - want).abs() <= 1e-4 * want.max(1.0), "{case}, scale {scale}, depth {d}: {got} != {want}");
                 }
             }
         }
