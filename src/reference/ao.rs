@@ -395,6 +395,71 @@ mod tests {
         cpu_frame(&s, camera, 16, 16, true).unwrap()
     }
 
+    /// `settings::first_sample_radius` is where a level's grid starts to add to a texel's AO
+    /// (what lets the downsample leave out the tiles whose texels are all beyond the reach
+    /// depth): a receiver at the bottom of a bowl gets no AO (published: no sample) at a projected
+    /// radius a hundredth below it, and a hundredth above it some AO (published: samples in its
+    /// average); both estimators, level 1 with and without finest samples, level 2, `r_max` 4,
+    /// 5 and 8.
+    #[test]
+    fn a_level_adds_nothing_below_its_first_sample_radius_and_something_above_it() {
+        use crate::settings::{first_sample_radius, Estimator};
+        let (size, depth) = (17u32, 10.0f32);
+        let centre = [8i32, 8];
+        for (estimator, finest_samples, level) in [
+            (Estimator::Published, 16, 1),
+            (Estimator::Horizon, 0, 1),
+            (Estimator::Horizon, 16, 1),
+            (Estimator::Horizon, 0, 2),
+        ] {
+            for r_max in [4.0f32, 5.0, 8.0] {
+                let first = first_sample_radius(estimator, r_max, finest_samples, level);
+                let scale = 1u32 << level;
+                for (factor, adds) in [(0.99f32, false), (1.01, true)] {
+                    let label = format!("{estimator:?}, {finest_samples} finest samples, level {level}, r_max {r_max}, radius {factor} x {first}");
+                    // The d_max at which the radius at the receiver's depth is factor x first.
+                    let at_unit_radius = frame_with_radius(1.0).constants.projected_radius(depth, scale);
+                    let radius = factor * first / at_unit_radius;
+                    let s = settings_with(|s| {
+                        (s.radius, s.r_max, s.estimator, s.finest_samples) = (radius, r_max, estimator, finest_samples);
+                    });
+                    let camera =
+                        Camera { view: Mat4::IDENTITY, projection: Mat4::perspective_rh(1.0, 1.0, 0.1, 100.0) };
+                    let fc = cpu_frame(&s, camera, 16, 16, true).unwrap();
+                    let r = fc.constants.projected_radius(depth, scale);
+                    assert!((r - factor * first).abs() < 1e-3 * first, "{label}: radius {r}");
+                    // A bowl: each texel nearer the camera by the square of its offset, so that
+                    // the farther a sample, the higher its elevation (the ring's above the inner
+                    // horizon), and the rim within d_max.
+                    let bowl = |x: u32, y: u32| {
+                        let o = [x as i32 - centre[0], y as i32 - centre[1]];
+                        depth - 0.003 * radius * (o[0] * o[0] + o[1] * o[1]) as f32
+                    };
+                    let depths = (0..size * size).map(|i| bowl(i % size, i / size));
+                    let level_texels = ChainLevel {
+                        width: size,
+                        height: size,
+                        scale,
+                        depth: depths.collect(),
+                        normal: vec![super::super::encode_normal(Vec3::Z); (size * size) as usize],
+                    };
+                    let [ao, count] = ao_grid(&fc, &level_texels, centre, depth, Vec3::Z);
+                    if adds && estimator == Estimator::Published {
+                        // Its diagonal lies beyond d_max there: it adds to the average's count.
+                        assert!(count > 0.0, "{label}: samples {count}");
+                    } else if adds {
+                        assert!(ao > 0.0, "{label}: AO {ao}");
+                    } else {
+                        assert_eq!(ao, 0.0, "{label}");
+                        if estimator == Estimator::Published {
+                            assert_eq!(count, 0.0, "{label}: samples");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_falloff_is_one_minus_the_squared_distance_over_the_squared_radius() {
         // d_max = 2: rho(d) = 1 - d^2 / 4, 0 from d = 2 on.
