@@ -128,11 +128,7 @@ fn samples_per_pixel(
         let mut level_walked = 0.0f64;
         let mut reaches = false;
         // The samples pass runs on the listed tiles only.
-        let tiles_x = next.width.div_ceil(reference::TILE);
-        let listed: Vec<bool> = (0..next.height.div_ceil(reference::TILE))
-            .flat_map(|ty| (0..tiles_x).map(move |tx| [tx, ty].map(|t| t * reference::TILE)))
-            .map(|corner| reference::tile_listed(fc, level, &next, corner))
-            .collect();
+        let (listed, tiles_x) = (reference::listed_tile_mask(fc, level, &next), next.width.div_ceil(reference::TILE));
         for y in 0..next.height as i32 {
             for x in 0..next.width as i32 {
                 let i = (y as u32 * next.width + x as u32) as usize;
@@ -259,7 +255,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "{w}x{h} {}: total {total:.2} ms (submit to fence {wall:.2} ms), floor {floor_median:.2} ms ({:.2}x), {} levels, {bytes_per_pixel:.2} B/px; sky {:.0}%, AO samples per pixel within the radius {required:.1}, walked {walked:.1}; levels some texel reaches a sample at: {used_levels}, dispatched: {}, grid walked whole at levels {whole_grid_levels:#b}",
             case.name,
             total / floor_median,
-            module.levels().count,
+            levels,
             100.0 * sky,
             module.levels_dispatched()
         );
@@ -273,7 +269,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "whole_grid_levels": whole_grid_levels, "tiles_listed": module.listed_tiles(0).map(|t| t[..levels as usize].to_vec()),
             "width": w, "height": h, "floor_ms": floor_median, "total_ms": total,
             "ratio_to_floor": total / floor_median, "passes": passes, "submit_to_fence_ms": wall,
-            "bytes_per_pixel": bytes_per_pixel, "levels": module.levels().count,
+            "bytes_per_pixel": bytes_per_pixel, "levels": levels,
         }));
         floor.destroy(&engine.h.device);
         module.destroy();

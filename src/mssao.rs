@@ -274,7 +274,7 @@ impl Mssao {
     /// How many tiles each coarse level's samples pass ran on (index = level) in the last frame
     /// recorded into slot `slot`, for tests and the bench; read once the GPU is done with it.
     /// `None` for a slot the module does not have.
-    pub fn listed_tiles(&self, slot: usize) -> Option<[u32; 16]> {
+    pub fn listed_tiles(&self, slot: usize) -> Option<[u32; MAX_LEVELS]> {
         (slot < self.resources.slots.len()).then(|| self.shared.listed_tiles(slot))
     }
 
@@ -384,14 +384,20 @@ impl Mssao {
     fn levels_to_dispatch(&self, nearest: Option<&[Option<f32>; MAX_LEVELS]>, constants: &FrameConstants) -> u32 {
         let levels = self.levels.count;
         let Some(nearest) = nearest else { return levels };
-        let s = &self.config.settings;
-        let spared = |level: usize| 0.5 * first_sample_radius(s.estimator, s.r_max, s.finest_samples, level);
+        let spared = |level: usize| 0.5 * self.first_sample_radius(level);
         (1..levels as usize)
             .take_while(|&level| {
                 nearest[level].is_some_and(|d| constants.projected_radius(d, 1 << level) >= spared(level))
             })
             .count() as u32
             + 1
+    }
+
+    /// The radius from which coarse level `level` adds to a texel's AO under the settings
+    /// (`settings::first_sample_radius`).
+    fn first_sample_radius(&self, level: usize) -> f32 {
+        let s = &self.config.settings;
+        first_sample_radius(s.estimator, s.r_max, s.finest_samples, level)
     }
 
     /// The coarse levels (bit i: level i) whose grid is walked whole, unrolled over the cap's
@@ -488,10 +494,7 @@ impl Mssao {
         let whole_grid_levels = (order.iter())
             .filter(|step| matches!(step, Step::CoarseAo(_, GridWalk::Whole)))
             .fold(0u32, |mask, step| mask | 1 << step.level());
-        let s = &self.config.settings;
-        let reach_depth = |level: usize| {
-            constants.reach_depth(1 << level, first_sample_radius(s.estimator, s.r_max, s.finest_samples, level))
-        };
+        let reach_depth = |level: usize| constants.reach_depth(1 << level, self.first_sample_radius(level));
         for (i, &step) in order.iter().enumerate() {
             let level = step.level();
             let push = match step {

@@ -74,6 +74,13 @@ fn an_open_plane_is_unoccluded_and_a_corner_is_bounded_by_the_definition() {
     common::finish(engine, module);
 }
 
+/// `s` at radius `radius`, with the temporal filter off and occlusion out, as the tests of the
+/// levels and tiles a radius reaches compare single frames.
+fn at_radius(mut s: Settings, radius: f32) -> Settings {
+    (s.radius, s.temporal_weight, s.output) = (radius, None, OutputValue::Occlusion);
+    s
+}
+
 /// The height field with sky (the synthetic scenes' fifth) at `w` x `h`: an engine holding its
 /// G-buffer, and the camera that sees it.
 fn height_field_with_sky(w: u32, h: u32) -> (TestEngine, Camera) {
@@ -362,10 +369,7 @@ fn levels_no_texel_reaches_are_not_dispatched_and_change_nothing() {
     let (mut engine, camera) = height_field_with_sky(w, h);
     let mut module = engine.module(occlusion_settings()).unwrap();
     let mut dispatched = Vec::new();
-    let with_radius = |mut s: Settings| {
-        (s.radius, s.temporal_weight, s.output) = (0.3, None, OutputValue::Occlusion);
-        s
-    };
+    let with_radius = |s: Settings| at_radius(s, 0.3);
     let horizon = {
         let mut s = occlusion_settings();
         s.estimator = Estimator::Horizon;
@@ -414,17 +418,13 @@ fn the_samples_pass_runs_on_the_tiles_whose_texels_reach_a_sample() {
     let (w, h) = (96, 64);
     let (mut engine, camera) = height_field_with_sky(w, h);
     let mut module = engine.module(occlusion_settings()).unwrap();
-    let with_radius = |mut s: Settings, radius| {
-        (s.radius, s.temporal_weight, s.output) = (radius, None, OutputValue::Occlusion);
-        s
-    };
     // High's levels add from its finest disc's edge outward: a larger radius reaches them. It
     // runs first, so that the raw AO image holds its values where the others skip tiles; the
     // frames alternate between the two slots.
     let configurations = [
-        ("High", with_radius(Settings::preset(Preset::High, 2.0), 2.0)),
-        ("published", with_radius(occlusion_settings(), 0.3)),
-        ("Low", with_radius(Settings::preset(Preset::Low, 0.3), 0.3)),
+        ("High", at_radius(Settings::preset(Preset::High, 2.0), 2.0)),
+        ("published", at_radius(occlusion_settings(), 0.3)),
+        ("Low", at_radius(Settings::preset(Preset::Low, 0.3), 0.3)),
     ];
     for (i, (name, settings)) in configurations.into_iter().enumerate() {
         let slot = i % 2;

@@ -135,11 +135,15 @@ impl Shared {
             + (std::mem::offset_of!(LevelPlan, dispatch) + level * std::mem::size_of::<[u32; 4]>()) as u64
     }
 
+    fn plan_ptr(&self, slot: usize) -> *mut LevelPlan {
+        // SAFETY: the mapping covers every slot's region.
+        unsafe { self.slot_mapped.add(self.plan_start(slot) as usize).cast() }
+    }
+
     fn plan(&self, slot: usize) -> LevelPlan {
-        // SAFETY: the mapping covers every slot's region; the engine guarantees the GPU is done
-        // with this slot's previous frame (FrameInputs::frame_index), whose last barrier made
-        // its writes visible to the host.
-        unsafe { std::ptr::read_volatile(self.slot_mapped.add(self.plan_start(slot) as usize).cast::<LevelPlan>()) }
+        // SAFETY: the engine guarantees the GPU is done with this slot's previous frame
+        // (FrameInputs::frame_index), whose last barrier made its writes visible to the host.
+        unsafe { std::ptr::read_volatile(self.plan_ptr(slot)) }
     }
 
     /// The nearest eye depth of each level (index = level) that slot `slot`'s last frame
@@ -158,12 +162,7 @@ impl Shared {
     /// Resets slot `slot`'s plan for the frame about to be recorded there.
     pub(super) fn reset_plan(&mut self, slot: usize) {
         // SAFETY: as for plan; the submission makes the host write visible to the GPU.
-        unsafe {
-            std::ptr::write_volatile(
-                self.slot_mapped.add(self.plan_start(slot) as usize).cast::<LevelPlan>(),
-                RESET_PLAN,
-            )
-        };
+        unsafe { std::ptr::write_volatile(self.plan_ptr(slot), RESET_PLAN) };
     }
 
     pub(super) fn write_constants(&mut self, slot: usize, constants: &FrameConstants) {

@@ -209,8 +209,7 @@ impl Precision {
 /// `Mssao::levels_to_dispatch`): level 1 onwards while the radius at the level's nearest
 /// depth reaches half the radius from which the level adds to a texel's AO.
 pub fn levels_to_dispatch(fc: &CpuFrame, chain: &[ChainLevel]) -> u32 {
-    let (v, r_max) = (&fc.variant, fc.constants.max_radius_pixels);
-    let spared = |level: usize| 0.5 * crate::settings::first_sample_radius(v.estimator, r_max, v.finest_samples, level);
+    let spared = |level: usize| 0.5 * first_sample_radius(fc, level);
     let reached = (1..)
         .zip(chain)
         .take_while(|&(l, level)| {
@@ -237,33 +236,37 @@ pub fn whole_grid_levels(fc: &CpuFrame, chain: &[ChainLevel], dispatched: u32) -
 pub use crate::passes::TILE;
 
 /// The tiles (`TILE` x `TILE` texels) of each coarse level (index = level; 0 for level
-/// 0) that hold a texel within the level's reach depth, as the downsample lists them for the
-/// samples pass (twin of the count in the plan, `Mssao::listed_tiles`), for the first
-/// `downsampled` coarse levels of `chain`.
+/// 0) that its downsample lists for the samples pass (twin of the count in the plan,
+/// `Mssao::listed_tiles`), for the first `downsampled` coarse levels of `chain`.
 pub fn listed_tiles(fc: &CpuFrame, chain: &[ChainLevel], downsampled: usize) -> Vec<u32> {
-    let tile = TILE;
-    let listed = |(l, level): (usize, &ChainLevel)| {
-        let (tiles_x, tiles_y) = (level.width.div_ceil(tile), level.height.div_ceil(tile));
-        let tiles = (0..tiles_y).flat_map(|ty| (0..tiles_x).map(move |tx| [tx * tile, ty * tile]));
-        tiles.filter(|&p| tile_listed(fc, l, level, p)).count() as u32
-    };
+    let listed = |(l, level)| listed_tile_mask(fc, l, level).iter().filter(|&&listed| listed).count() as u32;
     std::iter::once(0).chain((1..).zip(chain).take(downsampled).map(listed)).collect()
 }
 
-/// Whether the downsample of coarse level `l` (`level`) lists the tile holding texel `p` for
-/// the samples pass: some texel of it lies within the level's reach depth, up to which a
-/// texel's radius reaches a sample that adds to its AO (`settings::first_sample_radius`).
-pub fn tile_listed(fc: &CpuFrame, l: usize, level: &ChainLevel, p: [u32; 2]) -> bool {
-    let (v, r_max, tile) = (&fc.variant, fc.constants.max_radius_pixels, TILE);
-    let first = crate::settings::first_sample_radius(v.estimator, r_max, v.finest_samples, l);
-    let reach = fc.constants.reach_depth(level.scale, first);
-    let [x0, y0] = p.map(|c| c / tile * tile);
-    (y0..(y0 + tile).min(level.height)).any(|y| {
-        (x0..(x0 + tile).min(level.width)).any(|x| {
-            let d = level.depth[(y * level.width + x) as usize];
-            d > 0.0 && d <= reach
+/// Per tile of coarse level `l` (`level`; row-major, `TILE` x `TILE` texels), whether its
+/// downsample lists it for the samples pass: some texel of it lies within the level's reach
+/// depth, up to which a texel's radius reaches a sample that adds to its AO.
+pub fn listed_tile_mask(fc: &CpuFrame, l: usize, level: &ChainLevel) -> Vec<bool> {
+    let reach = fc.constants.reach_depth(level.scale, first_sample_radius(fc, l));
+    let reaches = |[x0, y0]: [u32; 2]| {
+        (y0..(y0 + TILE).min(level.height)).any(|y| {
+            (x0..(x0 + TILE).min(level.width)).any(|x| {
+                let d = level.depth[(y * level.width + x) as usize];
+                d > 0.0 && d <= reach
+            })
         })
-    })
+    };
+    let tiles_x = level.width.div_ceil(TILE);
+    (0..level.height.div_ceil(TILE))
+        .flat_map(|ty| (0..tiles_x).map(move |tx| [tx * TILE, ty * TILE]))
+        .map(reaches)
+        .collect()
+}
+
+/// The radius from which coarse level `l` adds to a texel's AO (`settings::first_sample_radius`).
+fn first_sample_radius(fc: &CpuFrame, l: usize) -> f32 {
+    let v = &fc.variant;
+    crate::settings::first_sample_radius(v.estimator, fc.constants.max_radius_pixels, v.finest_samples, l)
 }
 
 fn nearest_depth(level: &ChainLevel) -> Option<f32> {
