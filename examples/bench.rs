@@ -133,27 +133,34 @@ fn samples_per_pixel(
             for x in 0..next.width as i32 {
                 let i = (y as u32 * next.width + x as u32) as usize;
                 let (d, n) = (next.depth[i], reference::decode_normal(next.normal[i]));
-                let taken = reference::ao_grid(fc, &next, [x, y], d, n)[1];
+                let taken = reference::grid_samples(fc, &next, [x, y], d, n).1;
                 required += f64::from(taken);
                 reaches |= taken > 0.0;
                 let tile = (y as u32 / reference::TILE * tiles_x + x as u32 / reference::TILE) as usize;
                 if d != 0.0 && listed[tile] {
                     // The bounded loops walk the texel's grid offsets up to its radius, as
                     // glsl/level_ao.glsl bounds them: the horizon estimator's rows only
-                    // within the disc, and none when its ring is empty. The whole walk takes
-                    // the cap's pattern (the radius r_max).
+                    // within the disc, and none when its ring is empty unless the level takes
+                    // its inner band. The whole walk takes the cap's pattern (the radius r_max).
                     let whole = whole_grid_levels & 1 << level != 0;
                     let r = reference::projected_radius(fc, d, next.scale);
                     let horizon = settings.estimator == Estimator::Horizon;
                     let inner = reference::ring_inner_radius(fc, d, next.scale);
+                    let band = fc.variant.inner_band() && next.scale == 2;
                     let walks = |o: [i32; 2]| {
                         let r = if whole { fc.constants.max_radius_pixels } else { r };
                         let square = o[0].abs() as f32 <= r.floor() && o[1].abs() as f32 <= r.floor();
                         let disc = (o[0] * o[0]) as f32 <= r * r - (o[1] * o[1]) as f32 + 1e-3;
-                        square && (!horizon || (disc && (whole || r > inner)))
+                        square && (!horizon || (disc && (whole || band || r > inner)))
                     };
                     let offsets = reference::grid_offsets(fc, reference::grid_parity(fc, [x, y]));
                     level_walked += offsets.iter().filter(|&&o| walks(o)).count() as f64;
+                    // Interleaved, level 1 walks its inner disc's square of odd offsets again.
+                    if horizon && settings.interleave && next.scale == 2 {
+                        // The odd offsets from -reach to reach, reach the largest odd <= inner.
+                        let reach = inner as i32 - (1 - (inner as i32 & 1));
+                        level_walked += f64::from((reach + 1) * (reach + 1));
+                    }
                 }
             }
         }

@@ -1,8 +1,9 @@
 #version 460
 // Coarse-level AO pass (levels L-1 .. 1): each texel's AO on the level's dense grid, read
 // straight from the level's chain image (the texture path, like the finest pass), written as
-// (AO, sample count) for coarse_level.comp's blur. One invocation per texel and no workgroup
-// memory: a texel's AO is computed once, not again by every neighbouring tile that blurs it.
+// its two values (level_result) for coarse_level.comp's blur. One invocation per texel and no
+// workgroup memory: a texel's AO is computed once, not again by every neighbouring tile that
+// blurs it.
 // Dispatched indirectly over the tiles the downsample listed (those holding a texel that can
 // take a sample); the rest of the level is not run.
 // CPU twin: ao_grid in src/reference/ao.rs.

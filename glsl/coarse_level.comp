@@ -38,9 +38,9 @@ LevelBlock level_block(ivec2 b, ivec2 extent) {
         uvec2 g = imageLoad(chain, c).xy;
         block.depth[k] = in_level ? uintBitsToFloat(g.x) : 0.0;
         block.normal[k] = decode_normal(g.y);
-        // A texel beyond the reach depth takes no sample that adds to its AO (its AO is 0; the
-        // horizon estimator's count, which the combine does not read, may not be), and the
-        // samples pass did not run on a tile of only such texels: its raw AO is not this frame's.
+        // A texel beyond the reach depth takes no sample that adds to its AO (both values are 0),
+        // and the samples pass did not run on a tile of only such texels: its raw AO is not
+        // this frame's.
         bool samples = block.depth[k] != 0.0 && block.depth[k] <= pc.reach_depth;
         block.raw[k] = samples ? unpack_raw_ao(imageLoad(raw_ao, c).x) : vec2(0.0);
     }
@@ -59,24 +59,26 @@ void filter_texel(ivec2 b, ivec2 corner, LevelBlock taps, CoarserBlock coarser_t
     }
     vec3 n = taps.normal[centre];
     vec2 raw = taps.raw[centre];
-    float ao = raw.x;
+    vec2 ao = raw;
     if (BLUR) {
         // 3x3 bilateral blur, Gaussian 1-2-1 in each axis; the centre's weight is 4, never 0.
-        float acc = 0.0, wsum = 0.0;
+        vec2 acc = vec2(0.0);
+        float wsum = 0.0;
         [[unroll]] for (int oy = -1; oy <= 1; ++oy) {
             [[unroll]] for (int ox = -1; ox <= 1; ++ox) {
                 int k = centre + oy * 4 + ox;
                 float dq = taps.depth[k];
                 float gauss = float((2 - abs(ox)) * (2 - abs(oy)));
                 float w = dq != 0.0 ? gauss * bilateral_weight(d, n, dq, taps.normal[k]) : 0.0;
-                acc += w * taps.raw[k].x;
+                acc += w * taps.raw[k];
                 wsum += w;
             }
         }
-        ao = acc / wsum;
+        // Both horizon values are blurred; the published estimator's count is kept.
+        ao = ESTIMATOR == ESTIMATOR_PUBLISHED ? vec2(acc.x / wsum, raw.y) : acc / wsum;
     }
     vec3 coarser = pc.coarser == 1u ? upsample_coarser(corner, d, n, block_taps(coarser_texels, corner)) : vec3(0.0);
-    imageStore(level_ao, p, f16_round(vec4(combine(coarser, ao, raw.y), 0.0)));
+    imageStore(level_ao, p, f16_round(vec4(combine(coarser, ao), 0.0)));
 }
 
 // Each invocation filters the 2x2 block of texels 2b to 2b + 1, whose blur taps share a 4x4

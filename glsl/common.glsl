@@ -59,6 +59,13 @@ layout(constant_id = 8) const int NORMAL_POWER = -1;
 // FINEST_DIRECTIONS steps each (ShaderVariant::finest_directions).
 layout(constant_id = 9) const int FINEST_DIRECTIONS = 4;
 const int FINEST_STEPS = FINEST_SAMPLES / FINEST_DIRECTIONS;
+// The horizon estimator's azimuth sectors at the coarse levels (the octants of level_ao.glsl).
+const int HORIZON_SECTORS = 8;
+// With fewer finest lines than sectors (none included), level 1 also integrates the finest disc
+// from the receiver, its inner band (in the second of its two values), and the finest pass takes
+// one of the band's sectors per line and the rest from the band (finest_line_share;
+// docs/estimators.md, "The finest disc's share").
+const bool INNER_BAND = ESTIMATOR == ESTIMATOR_HORIZON && FINEST_DIRECTIONS < HORIZON_SECTORS;
 // r_max squared, rounded down (ShaderVariant::grid_radius2): the coarse grid's odd offsets o
 // lie within the cap where o . o (horizon: the disc) or max(o.x^2, o.y^2) (published: the
 // square) is at most this.

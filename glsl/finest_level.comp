@@ -34,6 +34,26 @@ vec3 level_normal(ivec2 q, float dq) { return engine_normal_at(q, dq, ivec2(pc.d
 #include "upsample.glsl"
 #include "temporal.glsl"
 
+// The share of the finest disc that this pass's lines take (combine_finest). Each line replaces
+// one sector of level 1's inner band, which resolves as many sectors as it has offsets (the odd
+// offsets within half the finest disc's radius, in level 1's texels), at most HORIZON_SECTORS:
+// so the lines take lines / sectors of the disc (none without finest samples), and all of it
+// where level 1 does not run or its band holds no offset.
+float finest_line_share(float d) {
+    // Without finest samples the lines add nothing and, where the band holds no offset, level
+    // 1's two totals are equal: the band's total is the pass's at every texel.
+    if (!INNER_BAND || pc.coarser == 0u) return 1.0;
+    if (FINEST_SAMPLES == 0) return 0.0;
+    float inner = 0.5 * projected_radius(d, 1u);
+    float offsets = 0.0;
+    [[unroll]] for (int oy = 1; oy <= GRID_MAX_OFFSET; oy += 2) {
+        [[unroll]] for (int ox = 1; ox <= GRID_MAX_OFFSET; ox += 2) {
+            offsets += float(ox * ox + oy * oy) <= inner * inner ? 4.0 : 0.0;
+        }
+    }
+    return offsets > 0.0 ? min(1.0, float(FINEST_DIRECTIONS) / min(offsets, float(HORIZON_SECTORS))) : 1.0;
+}
+
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     ivec2 extent = ivec2(pc.dst_extent);
@@ -45,7 +65,7 @@ void main() {
         vec3 n = level_normal(p, d);
         vec2 ao = ao_finest(p, extent, d, n);
         vec3 coarser = pc.coarser == 1u ? upsample_coarser(p & 1, d, n, texel_taps(p)) : vec3(0.0);
-        vec3 c = combine(coarser, ao.x, ao.y);
+        vec3 c = combine_finest(coarser, ao, finest_line_share(d));
         occlusion = temporal_blend(pos, final_occlusion(c), extent);
     }
     // Without the filter no frame reads the history (the next one with it starts without).

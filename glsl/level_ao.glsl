@@ -30,9 +30,12 @@
 // part below U_in is hidden: the sector adds S max(0, 1 - U_in / U) (exactly HBAO's
 // rho (u - h) when the ring holds one sample of the sector). The level's value is the mean
 // over the sectors where a ring sample landed in the level (the others taken to be like
-// them), and the levels add as their rings do (combine). Only samples within d_max raise a
-// horizon (beyond it no ray counts); a sky sample is an open horizon in its sector. What the
-// approximations cost on the closed forms: docs/estimators.md.
+// them), and the levels add as their rings do (combine). Level 1 also integrates the finest
+// disc itself from the receiver, its inner band: per sector S_in = max rho u over its inner
+// samples (horizon_band), which the finest pass takes for the sectors its lines do not replace
+// (finest_line_share). Only samples within d_max raise a horizon (beyond it no ray counts); a
+// sky sample is an open horizon in its sector. What the approximations cost on the closed
+// forms: docs/estimators.md.
 //
 // Per sample the octant is an index (its quadrant, plus 4 when |b| > |a|), compared once with
 // each half of the octants; every accumulator is a max, and a sample not taken offers a value
@@ -50,6 +53,10 @@ struct Horizon {
     vec4 occlusion_steep;
     vec4 top_steep;
     vec4 inner_steep;
+    // With INNER_BAND only: max of rho(t) u over the samples inside the ring, -1: none (level
+    // 1's inner band, the finest disc from the receiver; horizon_band).
+    vec4 inner_occlusion;
+    vec4 inner_occlusion_steep;
 };
 
 // A receiver's empty horizons, with a tangent frame from its normal n (Duff et al. 2017,
@@ -68,6 +75,8 @@ Horizon horizon_start(vec3 n) {
     h.occlusion_steep = vec4(-1.0);
     h.top_steep = vec4(0.0);
     h.inner_steep = vec4(-1.0);
+    h.inner_occlusion = vec4(-1.0);
+    h.inner_occlusion_steep = vec4(-1.0);
     return h;
 }
 
@@ -92,6 +101,12 @@ void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, f
     h.occlusion_steep = mix(h.occlusion_steep, max(h.occlusion_steep, vec4(occlusion)), steep_octant);
     h.top_steep = mix(h.top_steep, max(h.top_steep, vec4(top)), steep_octant);
     h.inner_steep = mix(h.inner_steep, max(h.inner_steep, vec4(inner)), steep_octant);
+    if (INNER_BAND) {
+        float inner_occlusion = in_inner ? rho * u : -1.0;
+        h.inner_occlusion = mix(h.inner_occlusion, max(h.inner_occlusion, vec4(inner_occlusion)), flat_octant);
+        h.inner_occlusion_steep =
+            mix(h.inner_occlusion_steep, max(h.inner_occlusion_steep, vec4(inner_occlusion)), steep_octant);
+    }
 }
 
 // A level's horizon AO: per octant S max(0, 1 - U_in / U), averaged over the octants seen.
@@ -108,6 +123,15 @@ float horizon_result(Horizon h) {
     vec4 seen = step(vec4(0.0), h.occlusion) + step(vec4(0.0), h.occlusion_steep);
     float sectors = dot(seen, vec4(1.0));
     return sectors > 0.0 ? dot(visible + visible_steep, vec4(1.0)) / sectors : 0.0;
+}
+
+// The inner band: the disc inside the ring (the finest pass's), from the receiver, at this
+// level's resolution: per octant S_in = max of rho u over the inner samples (the band [0, U_in]
+// at its mean falloff, as the ring's), averaged over the octants an inner sample landed in.
+float horizon_band(Horizon h) {
+    vec4 seen = step(vec4(0.0), h.inner_occlusion) + step(vec4(0.0), h.inner_occlusion_steep);
+    float sectors = dot(seen, vec4(1.0));
+    return sectors > 0.0 ? dot(max(h.inner_occlusion, 0.0) + max(h.inner_occlusion_steep, 0.0), vec4(1.0)) / sectors : 0.0;
 }
 
 // Adds the sample at texel q to (sum, count) and, for the horizon estimator, to h (`ring` as
@@ -127,10 +151,14 @@ void ao_sample(ivec2 q, float inside, float ring, ivec2 extent, vec4 ray, vec3 p
     count += mask;
 }
 
-// A level's result from its sum and count: the published estimator's mean, or the horizon
-// estimator's own.
-vec2 level_result(float sum, float count, Horizon h) {
-    if (ESTIMATOR == ESTIMATOR_HORIZON) return vec2(horizon_result(h), count);
+// A level's two values: published, its mean and sample count; horizon, its ring's AO and the
+// ring's with the inner band's (`inner_band`: level 1 under INNER_BAND; elsewhere the ring's
+// again, the level covering the same distances in both).
+vec2 level_result(float sum, float count, Horizon h, bool inner_band) {
+    if (ESTIMATOR == ESTIMATOR_HORIZON) {
+        float ring = horizon_result(h);
+        return vec2(ring, inner_band ? ring + horizon_band(h) : ring);
+    }
     return count == 0.0 ? vec2(0.0) : vec2(sum / count, count);
 }
 
@@ -151,16 +179,18 @@ int first_interleaved_offset(int full, int reach, int parity) {
 // Whether grid offset (ox, oy) is sampled by a texel of radius r, and whether it lies in the
 // ring beyond `inner` (ao_sample's `inside` and `ring`): published, the square of half-width r;
 // horizon, the disc of radius r, and none of it where the ring is empty (r <= inner: the finer
-// levels reach the whole radius, and the level adds 0).
-vec2 grid_weights(int ox, int oy, float r, float inner) {
+// levels reach the whole radius, and the level adds 0) unless the level takes its inner band.
+vec2 grid_weights(int ox, int oy, float r, float inner, bool inner_band) {
     if (ESTIMATOR == ESTIMATOR_PUBLISHED) return vec2(float(max(abs(ox), abs(oy))) > r ? 0.0 : 1.0, 1.0);
     float o2 = float(ox * ox + oy * oy);
-    return vec2(r > inner && o2 <= r * r ? 1.0 : 0.0, o2 > inner * inner ? 1.0 : 0.0);
+    return vec2((inner_band || r > inner) && o2 <= r * r ? 1.0 : 0.0, o2 > inner * inner ? 1.0 : 0.0);
 }
 
 // The largest odd offset within the largest r_max (settings::MAX_R_MAX, 8; tests/interface.rs
 // checks the two agree): the whole walk's bound.
 const int GRID_MAX_OFFSET = 7;
+// The largest odd offset within MAX_R_MAX / 2, the largest inner radius.
+const int INNER_MAX_OFFSET = 3;
 
 // Whether grid offset (ox, oy) lies in the cap's pattern (GRID_RADIUS2), which no texel's
 // radius exceeds.
@@ -176,32 +206,34 @@ bool in_grid_pattern(int ox, int oy) {
 // at the levels where some texel reaches the cap, whose SIMD rows would walk the whole pattern
 // in loops anyway, at a loop's cost per offset); otherwise the loops are bounded by the
 // texel's radius. The two walks take the same samples, and the result
-// does not depend on their order. Returns (AO, sample count), the count of the whole pattern.
+// does not depend on their order. Returns level_result's two values (published: the count of
+// the whole pattern).
 vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
     vec4 ray = ray_coefficients(scale);
     vec3 pos = eye_position_at(p, ray, d);
     float r = projected_radius(d, scale);
-    // The ring starts where the finer level's disc ends; with no finest samples the finest pass
-    // covers no disc, and level 1's ring starts at the receiver.
-    float inner = (FINEST_SAMPLES == 0 && scale == 2u) ? 0.0 : 0.5 * projected_radius(d, scale / 2u);
+    // The ring starts where the finer level's disc ends (at level 1, the finest disc, whatever
+    // its sample count: inside it level 1 takes its inner band).
+    float inner = 0.5 * projected_radius(d, scale / 2u);
+    bool inner_band = INNER_BAND && scale == 2u;
     float sum = 0.0, count = 0.0;
     Horizon h = horizon_start(n);
     if (WHOLE_GRID && !INTERLEAVE) {
         [[unroll]] for (int oy = -GRID_MAX_OFFSET; oy <= GRID_MAX_OFFSET; oy += 2) {
             [[unroll]] for (int ox = -GRID_MAX_OFFSET; ox <= GRID_MAX_OFFSET; ox += 2) {
                 if (!in_grid_pattern(ox, oy)) continue;
-                vec2 w = grid_weights(ox, oy, r, inner);
+                vec2 w = grid_weights(ox, oy, r, inner, inner_band);
                 ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
             }
         }
-        return level_result(sum, count, h);
+        return level_result(sum, count, h, inner_band);
     }
     // The loops walk no offset the radius masks out; neighbouring texels have similar radii,
     // so SIMD rows stay nearly full. The horizon estimator walks none when its ring is empty
     // and each row only as far as the disc (at r_max 5, 16 of the square's 36 offsets).
     int reach = largest_odd_offset(min(frame.max_radius_pixels, r));
-    if (ESTIMATOR == ESTIMATOR_HORIZON && r <= inner) reach = -1;
+    if (ESTIMATOR == ESTIMATOR_HORIZON && r <= inner && !inner_band) reach = -1;
     int full = largest_odd_offset(frame.max_radius_pixels);
     ivec2 parity = (p ^ ivec2(frame.grid_phase, frame.grid_phase >> 1)) & 1;
     int first_y = INTERLEAVE ? first_interleaved_offset(full, reach, parity.y) : -reach;
@@ -213,15 +245,29 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
             : reach;
         int first_x = INTERLEAVE ? first_interleaved_offset(full, row_reach, parity.x) : -row_reach;
         for (int ox = first_x; ox <= row_reach; ox += step) {
-            vec2 w = grid_weights(ox, oy, r, inner);
+            vec2 w = grid_weights(ox, oy, r, inner, inner_band);
             ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
+        }
+    }
+    // Interleaved, level 1 walks its inner disc whole: a quarter of it would leave its inner
+    // horizons and band 1 of r_max 5's 4 inner offsets, 3 of r_max 8's 12, for 8 sectors. The
+    // offsets of this texel's quarter are walked twice, which changes nothing: every horizon
+    // accumulator is a max (and the horizon estimator returns no count).
+    // Unrolled over the odd offsets within r_max / 2, the largest inner radius.
+    if (INTERLEAVE && ESTIMATOR == ESTIMATOR_HORIZON && scale == 2u) {
+        [[unroll]] for (int oy = -INNER_MAX_OFFSET; oy <= INNER_MAX_OFFSET; oy += 2) {
+            [[unroll]] for (int ox = -INNER_MAX_OFFSET; ox <= INNER_MAX_OFFSET; ox += 2) {
+                if (4 * (ox * ox + oy * oy) > GRID_RADIUS2) continue;
+                vec2 w = grid_weights(ox, oy, r, inner, true);
+                ao_sample(p + ivec2(ox, oy), w.x * (1.0 - w.y), 0.0, extent, ray, pos, n, sum, count, h);
+            }
         }
     }
     // Interleaved, the samples taken are a quarter of the pattern: the published average
     // estimates the whole pattern's; the count returned is the whole pattern's, as the combine
     // weighs it.
-    vec2 result = level_result(sum, count, h);
-    return INTERLEAVE ? vec2(result.x, 4.0 * result.y) : result;
+    vec2 result = level_result(sum, count, h, inner_band);
+    return INTERLEAVE && ESTIMATOR == ESTIMATOR_PUBLISHED ? vec2(result.x, 4.0 * result.y) : result;
 }
 
 // A finest-level offset o turned by this frame's angle (with the temporal filter, which then
@@ -246,7 +292,7 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
         ivec2 q = ivec2(floor(centre + frame_rotated(POISSON[k]) * r));
         ao_sample(q, q == p ? 0.0 : 1.0, 1.0, extent, ray, pos, n, sum, count, h);
     }
-    return level_result(sum, count, h);
+    return level_result(sum, count, h, false);
 }
 
 // The horizon estimator at the finest level: FINEST_DIRECTIONS lines from the pixel (from

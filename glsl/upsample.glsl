@@ -75,20 +75,26 @@ vec3 upsample_coarser(ivec2 corner, float d, vec3 n, UpsampleTaps taps) {
     return wsum > 1e-30 ? acc / wsum : containing;
 }
 
-// Carries the coarser levels' result one level up with this level's AO and sample count.
+// Carries the coarser levels' result one level up with this level's two values (level_result).
 // Published: (max, sum, count) in, (max, average, count) out. Horizon: each level integrates
 // its own ring of radii, already clipped by the horizon inside it (level_ao.glsl), so the
-// levels add: (total, total, 1) in and out (stored in the same (max, average, count) slots,
-// which the upsample interpolates alike).
-vec3 combine(vec3 coarser, float ao, float count) {
-    if (ESTIMATOR != ESTIMATOR_PUBLISHED) {
-        float total = coarser.x + ao;
-        return vec3(total, total, 1.0);
-    }
-    float m = max(coarser.x, ao);
-    float s = coarser.y + ao * count;
-    float c = coarser.z + count;
+// levels add, in two totals (stored in the same (max, average, count) slots, which the upsample
+// interpolates alike): the rings beyond the finest disc, and the same with level 1's whole disc
+// from the receiver (with INNER_BAND; otherwise the two are equal), and 1.
+vec3 combine(vec3 coarser, vec2 ao) {
+    if (ESTIMATOR != ESTIMATOR_PUBLISHED) return vec3(coarser.xy + ao, 1.0);
+    float m = max(coarser.x, ao.x);
+    float s = coarser.y + ao.x * ao.y;
+    float c = coarser.z + ao.y;
     return vec3(m, c > 0.0 ? s / c : 0.0, c);
+}
+
+// The finest pass's combine with its (AO, sample count). Horizon: `share` of the finest disc
+// from its lines, over the coarser rings, and the rest from level 1's inner band.
+vec3 combine_finest(vec3 coarser, vec2 ao, float share) {
+    if (ESTIMATOR == ESTIMATOR_PUBLISHED) return combine(coarser, ao);
+    float total = share * (coarser.x + ao.x) + (1.0 - share) * coarser.y;
+    return vec3(total, total, 1.0);
 }
 
 // The occlusion of a pixel from its combined levels: the paper's 1 - (1 - max)(1 - average),

@@ -48,19 +48,40 @@ pub enum NormalSpace {
 /// the odd offsets up to 7.
 pub const MAX_R_MAX: f32 = 8.0;
 
+/// Azimuth sectors of the horizon estimator at the coarse levels (the octants of
+/// `glsl/level_ao.glsl`).
+pub(crate) const HORIZON_SECTORS: u32 = 8;
+
+/// How many lines the horizon estimator's `finest_samples` form (each of
+/// `finest_samples / finest_directions` steps): the most of 1, 2, 4, 8 and 16 that leaves
+/// each line at least half as many steps as there are lines, so that lines and steps grow
+/// together (16: 4 x 4, 64: 8 x 8, 128: 16 x 8); 1 with fewer than 2 samples.
+pub(crate) fn finest_directions(finest_samples: u32) -> u32 {
+    [16, 8, 4, 2].into_iter().find(|d| d * d <= 2 * finest_samples).unwrap_or(1)
+}
+
+/// Whether level 1 also integrates the finest disc from the receiver, its inner band
+/// (`INNER_BAND` in `glsl/common.glsl`): with the horizon estimator's finest lines fewer than
+/// its sectors (none included), each line takes one sector's share of the disc and the band
+/// the rest.
+pub(crate) fn inner_band(estimator: Estimator, finest_samples: u32) -> bool {
+    estimator == Estimator::Horizon && finest_directions(finest_samples) < HORIZON_SECTORS
+}
+
 /// The smallest projected radius, in texels of coarse level `level`, at which the level adds
 /// to a texel's AO (below it the level adds exactly nothing). The grid's offsets are odd.
 /// Published: every offset within the square counts, so from the diagonal (1, 1), a radius
 /// of 1. Horizon: a level adds only its ring, the offsets beyond its finer level's disc, and
 /// that disc takes the texel's whole radius unless the finer level is capped at `r_max`, half
 /// of it in this level's texels; so the ring's nearest offset is the nearest beyond `r_max` / 2
-/// (sqrt(10) at `r_max` 4 and 5, sqrt(18) at 8), or at level 1 without finest samples, whose
-/// ring starts at the receiver, sqrt(2).
+/// (sqrt(10) at `r_max` 4 and 5, sqrt(18) at 8), or at level 1 with its inner band
+/// (`inner_band`: fewer than 8 finest lines, none included), which starts at the receiver,
+/// sqrt(2).
 pub(crate) fn first_sample_radius(estimator: Estimator, r_max: f32, finest_samples: u32, level: usize) -> f32 {
     if estimator == Estimator::Published {
         return 1.0;
     }
-    let inner = if level == 1 && finest_samples == 0 { 0.0 } else { 0.5 * r_max };
+    let inner = if level == 1 && inner_band(estimator, finest_samples) { 0.0 } else { 0.5 * r_max };
     let largest = MAX_R_MAX as i32 - 1;
     let odd = || (1..=largest).step_by(2);
     let beyond = odd().flat_map(|x| odd().map(move |y| x * x + y * y)).filter(|&o2| o2 as f32 > inner * inner);
@@ -436,7 +457,8 @@ mod tests {
 
     /// The radii from the grids' geometry, by hand: the published square holds (1, 1) from 1;
     /// a horizon ring beyond r_max / 2 = 2 or 2.5 starts at (1, 3), beyond 4 at (3, 3); level 1
-    /// with no finest disc starts at (1, 1).
+    /// with no finest disc, or with its inner band (fewer than 8 finest lines), starts at
+    /// (1, 1).
     #[test]
     fn a_level_adds_from_the_nearest_odd_offset_of_its_ring() {
         let horizon = |r_max, finest, level| first_sample_radius(Estimator::Horizon, r_max, finest, level);
@@ -447,8 +469,12 @@ mod tests {
         assert_eq!(horizon(5.0, 0, 1), 2f32.sqrt());
         assert_eq!(horizon(4.0, 0, 2), 10f32.sqrt());
         assert_eq!(horizon(5.0, 0, 4), 10f32.sqrt());
-        assert_eq!(horizon(5.0, 16, 1), 10f32.sqrt());
-        assert_eq!(horizon(8.0, 16, 1), 18f32.sqrt());
+        // 16 samples are 4 lines, 32 are 8.
+        assert_eq!(horizon(5.0, 16, 1), 2f32.sqrt());
+        assert_eq!(horizon(8.0, 16, 1), 2f32.sqrt());
+        assert_eq!(horizon(5.0, 16, 2), 10f32.sqrt());
+        assert_eq!(horizon(5.0, 32, 1), 10f32.sqrt());
+        assert_eq!(horizon(8.0, 128, 1), 18f32.sqrt());
         assert_eq!(horizon(8.0, 128, 5), 18f32.sqrt());
         // r_max 3: the ring beyond 1.5 starts at (1, 3), beyond the cap: the level never adds.
         assert!(horizon(3.0, 0, 2) > 3.0);

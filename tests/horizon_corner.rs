@@ -113,3 +113,16 @@ fn more_finest_samples_bring_the_finest_lines_closer_to_the_corner_closed_form()
     }
     assert!(report[1].1 < 0.3, "16 samples: {report:?}");
 }
+
+/// With no finest samples the finest disc is level 1's inner band (the odd offsets within half
+/// the finest radius, from the receiver, beside level 1's ring beyond it): the corner at 128x96
+/// with 6 levels of Medium's grid (`r_max` 5) and of `r_max` 8 within 15% of the closed form
+/// (measured -12.5% and -6.0%). Without the band the disc is missing: -25.2% and -40.2%.
+#[test]
+fn with_no_finest_samples_level_1s_inner_band_covers_the_finest_disc() {
+    for r_max in [5.0, 8.0] {
+        let (ao, truth) = corner(128, 96, r_max, 0);
+        eprintln!("r_max {r_max}: horizon {ao:.4}, closed form {truth:.4}, ratio {:.3}", ao / truth);
+        assert!((ao / truth - 1.0).abs() < 0.15, "r_max {r_max}: horizon {ao} against the closed form {truth}");
+    }
+}

@@ -181,19 +181,20 @@ fn named_glsl_values_match_the_rust_enums() {
 }
 
 /// The whole-grid walk's unrolled bound is the largest odd offset the largest `r_max` allows,
-/// so that raising the validated range cannot silently drop offsets.
+/// and the inner disc's walk's the largest within half of it (the largest inner radius), so
+/// that raising the validated range cannot silently drop offsets.
 #[test]
 fn the_whole_grid_walk_covers_the_largest_cap() {
     let source = read("glsl/level_ao.glsl");
-    let bound: i32 = source
-        .lines()
-        .find_map(|l| l.trim().strip_prefix("const int GRID_MAX_OFFSET = "))
-        .expect("GRID_MAX_OFFSET in glsl/level_ao.glsl")
-        .trim_end_matches(';')
-        .parse()
-        .unwrap();
-    let largest = mssao::settings::MAX_R_MAX as i32;
-    assert_eq!(bound, largest - (1 - (largest & 1)), "GRID_MAX_OFFSET against settings::MAX_R_MAX");
+    let constant = |name: &str| -> i32 {
+        let prefix = format!("const int {name} = ");
+        let line = source.lines().find_map(|l| l.trim().strip_prefix(prefix.as_str()).map(str::to_owned));
+        line.unwrap_or_else(|| panic!("{name} in glsl/level_ao.glsl")).trim_end_matches(';').parse().unwrap()
+    };
+    let largest_odd = |r: f32| r as i32 - (1 - (r as i32 & 1));
+    let largest = mssao::settings::MAX_R_MAX;
+    assert_eq!(constant("GRID_MAX_OFFSET"), largest_odd(largest), "GRID_MAX_OFFSET against settings::MAX_R_MAX");
+    assert_eq!(constant("INNER_MAX_OFFSET"), largest_odd(largest / 2.0), "INNER_MAX_OFFSET against MAX_R_MAX / 2");
     let mut s = mssao::Settings::default();
     s.r_max = mssao::settings::MAX_R_MAX + 0.5;
     assert!(s.validate().is_err(), "r_max beyond MAX_R_MAX must be refused");

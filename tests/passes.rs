@@ -259,14 +259,22 @@ fn the_horizon_estimator_matches_the_cpu_reference_with_given_and_reconstructed_
             s
         });
     }
-    // No finest samples: level 1's ring starts at the receiver (fails if the shader keeps its
-    // inner disc, which the finest pass then does not cover).
+    // No finest samples: level 1's inner band takes the whole finest disc (the finest pass's
+    // share is 0).
     let no_finest = {
         let mut s = horizon;
         s.finest_samples = 0;
         s
     };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, no_finest);
+    // High: 4 lines take half the disc from a band of 8 sectors, on an interleaved grid whose
+    // level 1 walks its inner disc whole.
+    let high = {
+        let mut s = Settings::preset(mssao::Preset::High, horizon.radius);
+        (s.temporal_weight, s.output) = (None, OutputValue::Occlusion);
+        s
+    };
+    compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, high);
 }
 
 #[test]

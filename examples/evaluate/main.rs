@@ -390,6 +390,20 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             out.push((format!("{name}as needed, r_max {r_max}, {finest_samples} finest{lace}"), settings));
         }
     }
+    // The horizon estimator on High's and Ultra's grid (`r_max` 8, interleaved) with no finest
+    // samples and with 8 lines, and the whole grids with 8 and 16 lines (no inner band).
+    for (r_max, finest_samples, interleave) in
+        [(8.0, 0, true), (5.0, 32, false), (8.0, 32, false), (8.0, 32, true), (5.0, 128, false), (8.0, 128, false)]
+    {
+        let settings = {
+            let mut s = base;
+            (s.levels, s.estimator, s.r_max, s.finest_samples, s.interleave) =
+                (Levels::AsNeeded, Estimator::Horizon, r_max, finest_samples, interleave);
+            s
+        };
+        let lace = if interleave { ", interleaved" } else { "" };
+        out.push((format!("horizon, as needed, r_max {r_max}, {finest_samples} finest{lace}"), settings));
+    }
     // Low's and Medium's grids without the coarse levels' blur.
     for r_max in [4.0, 5.0] {
         let settings = {

@@ -324,12 +324,15 @@ fn bilateral_powers(settings: &Settings) -> Option<[u32; 2]> {
 }
 
 impl ShaderVariant {
-    /// How many lines the horizon estimator's finest samples form (each of
-    /// `finest_samples / finest_directions` steps): the most of 1, 2, 4, 8 and 16 that leaves
-    /// each line at least half as many steps as there are lines, so that lines and steps grow
-    /// together (16: 4 x 4, 64: 8 x 8, 128: 16 x 8); 1 with fewer than 2 samples.
+    /// How many lines the horizon estimator's finest samples form
+    /// (`settings::finest_directions`).
     pub fn finest_directions(&self) -> u32 {
-        [16, 8, 4, 2].into_iter().find(|d| d * d <= 2 * self.finest_samples).unwrap_or(1)
+        crate::settings::finest_directions(self.finest_samples)
+    }
+
+    /// Whether level 1 takes its inner band (`settings::inner_band`).
+    pub fn inner_band(&self) -> bool {
+        crate::settings::inner_band(self.estimator, self.finest_samples)
     }
 
     /// Steps on each of the horizon estimator's finest lines (`FINEST_STEPS`, which the shader

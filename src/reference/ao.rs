@@ -50,12 +50,13 @@ pub fn horizon(fc: &CpuFrame) -> bool {
 
 /// Azimuth sectors of the horizon estimator: the eight octants of `Horizon` in
 /// `glsl/level_ao.glsl` (there two `vec4`s per quantity, 0..3 and the `*_steep` 4..7).
-pub const HORIZON_SECTORS: usize = 8;
+pub const HORIZON_SECTORS: usize = crate::settings::HORIZON_SECTORS as usize;
 
 /// A receiver's horizons per azimuth sector of its tangent plane (twin of `Horizon` in
 /// `glsl/level_ao.glsl`, where the estimator is derived): over the level's ring the max of
 /// rho(t) u (-1 while no ring sample landed in the sector) and of u (u = sin^2 of the elevation
-/// above the tangent plane), inside the ring the max of u (-1 while no inner sample landed).
+/// above the tangent plane), inside the ring the max of u and of rho(t) u (-1 while no inner
+/// sample landed).
 #[derive(Clone, Copy, Debug)]
 pub struct Horizon {
     e1: Vec3,
@@ -63,6 +64,7 @@ pub struct Horizon {
     occlusion: [f32; HORIZON_SECTORS],
     top: [f32; HORIZON_SECTORS],
     inner: [f32; HORIZON_SECTORS],
+    inner_occlusion: [f32; HORIZON_SECTORS],
 }
 
 impl Horizon {
@@ -77,6 +79,7 @@ impl Horizon {
             occlusion: [-1.0; HORIZON_SECTORS],
             top: [0.0; HORIZON_SECTORS],
             inner: [-1.0; HORIZON_SECTORS],
+            inner_occlusion: [-1.0; HORIZON_SECTORS],
         }
     }
 
@@ -100,6 +103,7 @@ impl Horizon {
             self.top[k] = self.top[k].max(u);
         } else {
             self.inner[k] = self.inner[k].max(u);
+            self.inner_occlusion[k] = self.inner_occlusion[k].max(rho * u);
         }
     }
 
@@ -128,6 +132,24 @@ impl Horizon {
                     0.0
                 };
                 visible += self.occlusion[k] * (1.0 - inner / self.top[k].max(1e-30)).max(0.0);
+                sectors += 1.0;
+            }
+        }
+        if sectors > 0.0 {
+            visible / sectors
+        } else {
+            0.0
+        }
+    }
+
+    /// The inner band, the disc inside the ring from the receiver (twin of `horizon_band`):
+    /// per sector the max of rho u over the inner samples, the mean over the sectors an inner
+    /// sample landed in.
+    pub fn band(&self) -> f32 {
+        let (mut visible, mut sectors) = (0.0, 0.0);
+        for occlusion in self.inner_occlusion {
+            if occlusion >= 0.0 {
+                visible += occlusion;
                 sectors += 1.0;
             }
         }
@@ -175,11 +197,13 @@ pub fn occlusion_term(fc: &CpuFrame, n: Vec3, v: Vec3) -> f32 {
     n.dot(v).max(0.0) / dist2.sqrt() * falloff(fc, dist2)
 }
 
-/// A level's (AO, count) from its sum and count (twin of `level_result`): the published
-/// mean, or the horizon estimator's own.
-fn level_result(fc: &CpuFrame, acc: [f32; 2], h: &Horizon) -> [f32; 2] {
+/// A level's two values (twin of `level_result`): published, the mean of its samples and
+/// their count; horizon, its ring's AO and, with its inner band (`inner_band`), the ring's
+/// with the band's, else the ring's again.
+fn level_result(fc: &CpuFrame, acc: [f32; 2], h: &Horizon, inner_band: bool) -> [f32; 2] {
     if horizon(fc) {
-        [h.result(), acc[1]]
+        let ring = h.result();
+        [ring, if inner_band { ring + h.band() } else { ring }]
     } else if acc[1] == 0.0 {
         [0.0; 2]
     } else {
@@ -187,12 +211,18 @@ fn level_result(fc: &CpuFrame, acc: [f32; 2], h: &Horizon) -> [f32; 2] {
     }
 }
 
-/// (AO, sample count) at a coarse level's texel: the dense grid of odd offsets (published: a
-/// square within the radius; horizon: the disc of the radius, its ring beyond half the finer
-/// level's radius and inside it the samples of the inner horizon).
+/// A coarse level's two values (`level_result`) at a texel: the dense grid of odd offsets
+/// (published: a square within the radius; horizon: the disc of the radius, its ring beyond
+/// half the finer level's radius and inside it the samples of the inner horizon).
 pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
+    grid_samples(fc, level, p, d, n).0
+}
+
+/// [`ao_grid`]'s values and how many samples it took (with interleaving, the whole pattern's
+/// count: four times its own).
+pub fn grid_samples(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) -> ([f32; 2], f32) {
     if d == 0.0 {
-        return [0.0; 2];
+        return ([0.0; 2], 0.0);
     }
     let samples = Samples {
         fc,
@@ -204,32 +234,43 @@ pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) 
     };
     let r = projected_radius(fc, d, level.scale);
     let inner = ring_inner_radius(fc, d, level.scale);
+    let inner_band = fc.variant.inner_band() && level.scale == 2;
     // With an empty ring (the finer levels reach the whole radius) the horizon level adds 0,
-    // and its shader walks no sample.
-    if horizon(fc) && r <= inner {
-        return [0.0; 2];
+    // and its shader walks no sample, unless it takes its inner band.
+    if horizon(fc) && r <= inner && !inner_band {
+        return ([0.0; 2], 0.0);
     }
     let mut acc = [0.0; 2];
     let mut h = Horizon::new(n);
-    for [ox, oy] in grid_offsets(fc, grid_parity(fc, p)) {
+    let offsets = grid_offsets(fc, grid_parity(fc, p));
+    for &[ox, oy] in &offsets {
         let o2 = (ox * ox + oy * oy) as f32;
         let inside = if fc.published_estimator() { ox.abs() as f32 <= r && oy.abs() as f32 <= r } else { o2 <= r * r };
         if inside {
             samples.add([p[0] + ox, p[1] + oy], o2 > inner * inner, &mut acc, &mut h);
         }
     }
-    let [ao, count] = level_result(fc, acc, &h);
-    [ao, if fc.variant.interleave { 4.0 * count } else { count }]
+    let mut taken = if fc.variant.interleave { 4.0 * acc[1] } else { acc[1] };
+    // Interleaved, level 1 walks its inner disc whole: the offsets beyond the texel's quarter.
+    if fc.variant.interleave && horizon(fc) && level.scale == 2 {
+        let reach = largest_odd_offset(inner);
+        let odd = || (-reach..=reach).step_by(2);
+        let mut extra = [0.0; 2];
+        for [ox, oy] in odd().flat_map(|oy| odd().map(move |ox| [ox, oy])) {
+            if !offsets.contains(&[ox, oy]) && ((ox * ox + oy * oy) as f32) <= inner * inner {
+                samples.add([p[0] + ox, p[1] + oy], false, &mut extra, &mut h);
+            }
+        }
+        taken += extra[1];
+    }
+    let [ao, second] = level_result(fc, acc, &h, inner_band);
+    ([ao, if fc.published_estimator() { taken } else { second }], taken)
 }
 
-/// Where a coarse level's ring starts, in its texels: half the finer level's radius, or 0 at
-/// level 1 with no finest samples (the finest pass then covers no disc).
+/// Where a coarse level's ring starts, in its texels: half the finer level's radius (at level
+/// 1 the finest disc's, whatever its sample count).
 pub fn ring_inner_radius(fc: &CpuFrame, d: f32, scale: u32) -> f32 {
-    if fc.variant.finest_samples == 0 && scale == 2 {
-        0.0
-    } else {
-        0.5 * projected_radius(fc, d, scale / 2)
-    }
+    0.5 * projected_radius(fc, d, scale / 2)
 }
 
 /// The parity of a coarse texel `p` in the interleaved grid: its coordinates' lowest bits,
@@ -253,6 +294,28 @@ pub fn grid_offsets(fc: &CpuFrame, parity: [i32; 2]) -> Vec<[i32; 2]> {
 fn largest_odd_offset(radius: f32) -> i32 {
     let o = radius as i32;
     o - (1 - (o & 1))
+}
+
+/// The share of the finest disc that the finest lines take at eye depth `d` (twin of
+/// `finest_line_share`): each line replaces one sector of level 1's inner band (`coarse`: level
+/// 1 runs), which resolves as many sectors as it has offsets, at most [`HORIZON_SECTORS`];
+/// none without finest samples; all of it where the band holds no offset.
+pub fn finest_line_share(fc: &CpuFrame, d: f32, coarse: bool) -> f32 {
+    if !fc.variant.inner_band() || !coarse {
+        return 1.0;
+    }
+    if fc.variant.finest_samples == 0 {
+        return 0.0;
+    }
+    let inner = 0.5 * projected_radius(fc, d, 1);
+    let odd = || (1..=crate::settings::MAX_R_MAX as i32 - 1).step_by(2);
+    let quadrant = odd().flat_map(|oy| odd().map(move |ox| ox * ox + oy * oy)).filter(|&o2| o2 as f32 <= inner * inner);
+    let offsets = 4 * quadrant.count();
+    if offsets > 0 {
+        (fc.variant.finest_directions() as f32 / offsets.min(HORIZON_SECTORS) as f32).min(1.0)
+    } else {
+        1.0
+    }
 }
 
 /// (AO, sample count) at a full-resolution texel of `gbuffer` (twin of `ao_finest`): the
@@ -351,15 +414,16 @@ fn ao_poisson(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f
             samples.add(q, true, &mut acc, &mut h);
         }
     }
-    level_result(fc, acc, &h)
+    level_result(fc, acc, &h, false)
 }
 
-/// The 3x3 bilateral blur (Gaussian 1-2-1 x depth x normal weights) of raw (AO, count) at `p`,
-/// which must be a surface texel.
-pub fn blur(fc: &CpuFrame, level: &ChainLevel, raw: &[[f32; 2]], p: [i32; 2]) -> f32 {
+/// The 3x3 bilateral blur (Gaussian 1-2-1 x depth x normal weights) of the raw values at `p`,
+/// which must be a surface texel: both of the horizon estimator's, the published one's AO (its
+/// count kept).
+pub fn blur(fc: &CpuFrame, level: &ChainLevel, raw: &[[f32; 2]], p: [i32; 2]) -> [f32; 2] {
     let i = level.index(p);
     let (d, n) = (level.depth[i], decode_normal(level.normal[i]));
-    let (mut acc, mut wsum) = (0.0, 0.0);
+    let (mut acc, mut wsum) = ([0.0f32; 2], 0.0);
     for oy in -1..=1i32 {
         for ox in -1..=1i32 {
             let q = [p[0] + ox, p[1] + oy];
@@ -372,11 +436,15 @@ pub fn blur(fc: &CpuFrame, level: &ChainLevel, raw: &[[f32; 2]], p: [i32; 2]) ->
             }
             let g = ((2 - ox.abs()) * (2 - oy.abs())) as f32;
             let w = g * bilateral_weight(fc, d, n, level.depth[j], decode_normal(level.normal[j]));
-            acc += w * raw[j][0];
+            acc = [acc[0] + w * raw[j][0], acc[1] + w * raw[j][1]];
             wsum += w;
         }
     }
-    acc / wsum
+    if fc.published_estimator() {
+        [acc[0] / wsum, raw[i][1]]
+    } else {
+        [acc[0] / wsum, acc[1] / wsum]
+    }
 }
 
 /// The falloff, the occlusion term and the finest disk's reach against their written formulas,
@@ -399,8 +467,9 @@ mod tests {
     /// (what lets the downsample leave out the tiles whose texels are all beyond the reach
     /// depth): a receiver at the bottom of a bowl gets no AO (published: no sample) at a projected
     /// radius a hundredth below it, and a hundredth above it some AO (published: samples in its
-    /// average); both estimators, level 1 with and without finest samples, level 2, `r_max` 4,
-    /// 5 and 8.
+    /// average; horizon: in either of its values); both estimators, level 1 without finest
+    /// samples, with its inner band (4 lines) and without (16 lines), level 2, `r_max` 4, 5
+    /// and 8.
     #[test]
     fn a_level_adds_nothing_below_its_first_sample_radius_and_something_above_it() {
         use crate::settings::{first_sample_radius, Estimator};
@@ -410,6 +479,7 @@ mod tests {
             (Estimator::Published, 16, 1),
             (Estimator::Horizon, 0, 1),
             (Estimator::Horizon, 16, 1),
+            (Estimator::Horizon, 128, 1),
             (Estimator::Horizon, 0, 2),
         ] {
             for r_max in [4.0f32, 5.0, 8.0] {
@@ -444,6 +514,8 @@ mod tests {
                         normal: vec![super::super::encode_normal(Vec3::Z); (size * size) as usize],
                     };
                     let [ao, count] = ao_grid(&fc, &level_texels, centre, depth, Vec3::Z);
+                    // The horizon estimator's second value is its disc from the receiver.
+                    let ao = if estimator == Estimator::Horizon { ao.max(count) } else { ao };
                     if adds && estimator == Estimator::Published {
                         // Its diagonal lies beyond d_max there: it adds to the average's count.
                         assert!(count > 0.0, "{label}: samples {count}");
@@ -573,5 +645,61 @@ mod tests {
         // With no inner sample anywhere the ring is open below: its full occlusion.
         h.inner[0] = -1.0;
         assert!((h.result() - 0.2).abs() < 1e-6, "{}", h.result());
+    }
+
+    /// Level 1's inner band by hand: per sector the largest rho u of its inner samples, the mean
+    /// over the sectors one landed in; ring samples add nothing to it (d_max 1, n = z, so the
+    /// tangent frame is x, y).
+    #[test]
+    fn the_inner_band_is_the_mean_over_its_sectors_of_their_largest_falloff_times_u() {
+        let fc = frame_with_radius(1.0);
+        let mut h = Horizon::new(Vec3::Z);
+        assert_eq!(h.band(), 0.0, "no inner sample: no band");
+        // Sector 0: (0.5, 0, 0.5): t^2 0.5, u = 0.25 / 0.5, rho 0.5: 0.25; a lower one after it.
+        h.add(&fc, Vec3::Z, Vec3::new(0.5, 0.0, 0.5), true, false);
+        h.add(&fc, Vec3::Z, Vec3::new(0.8, 0.0, 0.2), true, false);
+        // Sector 6 (b < 0, |a| < |b|): (0, -0.3, 0.1): t^2 0.1, u 0.1, rho 0.9: 0.09.
+        h.add(&fc, Vec3::Z, Vec3::new(0.0, -0.3, 0.1), true, false);
+        // A ring sample in a third sector.
+        h.add(&fc, Vec3::Z, Vec3::new(-0.5, 0.1, 0.9), true, true);
+        assert!((h.band() - (0.25 + 0.09) / 2.0).abs() < 1e-6, "{}", h.band());
+        // A sky sample inside opens its sector: it counts, adding 0.
+        h.add(&fc, Vec3::Z, Vec3::new(0.1, 0.5, 0.0), false, false);
+        assert!((h.band() - (0.25 + 0.09) / 3.0).abs() < 1e-6, "{}", h.band());
+    }
+
+    /// The finest lines' share of the finest disc by hand: each line replaces one sector of
+    /// level 1's inner band, which has as many sectors as odd offsets within half the finest
+    /// disc's radius (r_max 5: the 4 diagonals; 8: 12 offsets, so all 8 sectors), and the lines
+    /// take all of it without the band (8 lines or more, the published estimator, no level 1,
+    /// a disc too small for the band's nearest offset).
+    #[test]
+    fn each_finest_line_replaces_one_sector_of_level_1s_inner_band() {
+        let share = |estimator, r_max: f32, finest_samples, d: f32, coarse| {
+            let s = settings_with(|s| (s.estimator, s.r_max, s.finest_samples) = (estimator, r_max, finest_samples));
+            let camera = Camera { view: Mat4::IDENTITY, projection: Mat4::perspective_rh(1.0, 1.0, 0.1, 100.0) };
+            let fc = cpu_frame(&s, camera, 64, 64, true).unwrap();
+            let radius = fc.constants.projected_radius(d, 1);
+            (finest_line_share(&fc, d, coarse), radius)
+        };
+        let horizon = crate::Estimator::Horizon;
+        let (near, far) = (1.0, 60.0);
+        for (r_max, finest_samples, want) in [
+            (5.0, 0, 0.0),
+            (5.0, 4, 0.5),
+            (5.0, 16, 1.0),
+            (8.0, 4, 0.25),
+            (8.0, 16, 0.5),
+            (8.0, 32, 1.0),
+            (8.0, 128, 1.0),
+        ] {
+            let (got, radius) = share(horizon, r_max, finest_samples, near, true);
+            assert_eq!(radius, r_max, "the near texel's radius is capped");
+            assert_eq!(got, want, "r_max {r_max}, {finest_samples} finest samples");
+        }
+        assert_eq!(share(horizon, 8.0, 16, near, false).0, 1.0, "no level 1");
+        assert_eq!(share(crate::Estimator::Published, 8.0, 16, near, true).0, 1.0, "published");
+        let (got, radius) = share(horizon, 8.0, 16, far, true);
+        assert!(radius < 2.0 * 2f32.sqrt() && got == 1.0, "radius {radius}: share {got}");
     }
 }

@@ -14,13 +14,13 @@ mod temporal;
 mod upsample;
 
 pub use ao::{
-    ao_finest, ao_grid, blur, grid_offsets, grid_parity, line_directions, poisson_disk, projected_radius,
-    ring_inner_radius,
+    ao_finest, ao_grid, blur, finest_line_share, grid_offsets, grid_parity, grid_samples, line_directions,
+    poisson_disk, projected_radius, ring_inner_radius,
 };
 pub use downsample::{downsample, downsample_chain, downsample_first};
 pub use encoding::{decode_normal, encode_normal, f16_round, f16_to_f32, f32_to_f16, safe_normal};
 pub use temporal::{history_ao, history_depth, pack_history, temporal_blend};
-pub use upsample::{combine, final_occlusion, upsample_coarser};
+pub use upsample::{combine, combine_finest, final_occlusion, upsample_coarser};
 
 use crate::frame::{FrameConstants, FrameInputs, FrameSequence};
 use crate::passes::{NormalEncoding, ShaderVariant, Step};
@@ -321,8 +321,8 @@ pub fn run_frame_at(
     FrameResult { chain, level_ao, output, history }
 }
 
-/// The coarse-level AO pass (`coarse_ao.comp`): each texel's (AO, sample count) on the grid,
-/// stored at `precision` (`raw_ao.glsl` packs both as f16).
+/// The coarse-level AO pass (`coarse_ao.comp`): each texel's two values on the grid
+/// (`ao_grid`), stored at `precision` (`raw_ao.glsl` packs both as f16).
 pub fn coarse_ao(precision: Precision, fc: &CpuFrame, level: &ChainLevel) -> Vec<[f32; 2]> {
     let (w, h) = (level.width as i32, level.height as i32);
     (0..h)
@@ -355,9 +355,9 @@ pub fn coarse_level(
                 continue;
             }
             let n = decode_normal(level.normal[i]);
-            let ao = if fc.variant.blur { blur(fc, level, raw, p) } else { raw[i][0] };
+            let ao = if fc.variant.blur { blur(fc, level, raw, p) } else { raw[i] };
             let up = coarser.map_or([0.0; 3], |(c, v)| upsample_coarser(fc, c, v, p, d, n));
-            let [m, a, c] = combine(fc, up, ao, raw[i][1]);
+            let [m, a, c] = combine(fc, up, ao);
             out.push([m, a, c].map(|v| precision.store(v)));
         }
     }
@@ -384,9 +384,9 @@ pub fn finest_level(
             let mut occlusion = 0.0;
             if d != 0.0 {
                 let pos = fc.constants.eye_position(p, 1, d);
-                let [ao, count] = ao_finest(fc, gbuffer, &depth, p, d, n);
+                let ao = ao_finest(fc, gbuffer, &depth, p, d, n);
                 let up = coarser.map_or([0.0; 3], |(c, v)| upsample_coarser(fc, c, v, p, d, n));
-                let combined = combine(fc, up, ao, count);
+                let combined = combine_finest(fc, up, ao, finest_line_share(fc, d, coarser.is_some()));
                 occlusion = temporal_blend(fc, pos, final_occlusion(fc, combined), w, h, history);
             }
             history_out.push(pack_history(occlusion, d));

@@ -67,18 +67,28 @@ pub fn upsample_coarser(
     value([(p[0] >> 1).clamp(0, last[0]), (p[1] >> 1).clamp(0, last[1])]).to_array()
 }
 
-/// Carries the coarser levels' result up with this level's AO and sample count (twin of
-/// `combine`): published (max, sum, count) in, (max, average, count) out; horizon (total,
-/// total, 1) in and out, the levels adding.
-pub fn combine(fc: &CpuFrame, coarser: [f32; 3], ao: f32, count: f32) -> [f32; 3] {
+/// Carries the coarser levels' result up with this level's two values (twin of `combine`):
+/// published, (AO, count) onto (max, sum, count) in, (max, average, count) out; horizon, the
+/// levels adding in two totals (the rings beyond the finest disc, and with level 1's inner
+/// band), and 1.
+pub fn combine(fc: &CpuFrame, coarser: [f32; 3], [ao, count]: [f32; 2]) -> [f32; 3] {
     if !fc.published_estimator() {
-        let total = coarser[0] + ao;
-        return [total, total, 1.0];
+        return [coarser[0] + ao, coarser[1] + count, 1.0];
     }
     let m = coarser[0].max(ao);
     let s = coarser[1] + ao * count;
     let c = coarser[2] + count;
     [m, if c > 0.0 { s / c } else { 0.0 }, c]
+}
+
+/// The finest pass's combine with its (AO, count) (twin of `combine_finest`): horizon, `share`
+/// of the finest disc from its lines over the coarser rings, the rest from level 1's inner band.
+pub fn combine_finest(fc: &CpuFrame, coarser: [f32; 3], ao: [f32; 2], share: f32) -> [f32; 3] {
+    if fc.published_estimator() {
+        return combine(fc, coarser, ao);
+    }
+    let total = share * (coarser[0] + ao[0]) + (1.0 - share) * coarser[1];
+    [total, total, 1.0]
 }
 
 /// The occlusion from the combined levels (twin of `final_occlusion`).
@@ -175,11 +185,11 @@ mod tests {
         let fc = frame(&Settings::default());
         // Coarser: max 0.3 over 10 samples summing to 2 (average 0.2); this level: 0.5 over 30.
         // max 0.5, average (2 + 15) / 40, count 40.
-        let [m, a, c] = combine(&fc, [0.3, 2.0, 10.0], 0.5, 30.0);
+        let [m, a, c] = combine(&fc, [0.3, 2.0, 10.0], [0.5, 30.0]);
         assert!((m - 0.5).abs() < 1e-7 && (a - 0.425).abs() < 1e-7 && c == 40.0, "{m} {a} {c}");
-        let [m, a, c] = combine(&fc, [0.6, 2.0, 10.0], 0.1, 10.0);
+        let [m, a, c] = combine(&fc, [0.6, 2.0, 10.0], [0.1, 10.0]);
         assert!((m - 0.6).abs() < 1e-7 && (a - 0.15).abs() < 1e-7 && c == 20.0, "{m} {a} {c}");
-        assert_eq!(combine(&fc, [0.0; 3], 0.0, 0.0), [0.0; 3], "no samples anywhere");
+        assert_eq!(combine(&fc, [0.0; 3], [0.0; 2]), [0.0; 3], "no samples anywhere");
         // 1 - (1 - max)(1 - average): 1 - 0.5 * 0.575.
         assert!((final_occlusion(&fc, [0.5, 0.425, 40.0]) - 0.7125).abs() < 1e-6);
         assert!((final_occlusion(&fc, [0.2, 0.1, 7.0]) - 0.28).abs() < 1e-6);
@@ -190,8 +200,15 @@ mod tests {
     fn the_horizon_levels_add_and_end_at_the_whole_hemisphere() {
         let s = settings_with(|s| s.estimator = Estimator::Horizon);
         let fc = frame(&s);
-        let [m, a, c] = combine(&fc, [0.2, 0.2, 1.0], 0.3, 16.0);
-        assert!((m - 0.5).abs() < 1e-7 && (a - 0.5).abs() < 1e-7 && c == 1.0, "{m} {a} {c}");
+        // Each total adds its own value: the rings beyond the finest disc, and with level 1's
+        // inner band.
+        let [m, a, c] = combine(&fc, [0.2, 0.25, 1.0], [0.3, 0.4]);
+        assert!((m - 0.5).abs() < 1e-7 && (a - 0.65).abs() < 1e-7 && c == 1.0, "{m} {a} {c}");
+        // The finest pass: half the disc from its lines (0.5 + 0.2), half from the band (0.65).
+        let [t, t2, c] = combine_finest(&fc, [0.5, 0.65, 1.0], [0.2, 16.0], 0.5);
+        assert!((t - 0.675).abs() < 1e-7 && t2 == t && c == 1.0, "{t} {t2} {c}");
+        assert_eq!(combine_finest(&fc, [0.5, 0.65, 1.0], [0.2, 16.0], 1.0), [0.7, 0.7, 1.0]);
+        assert_eq!(combine_finest(&fc, [0.5, 0.65, 1.0], [0.0, 0.0], 0.0), [0.65, 0.65, 1.0]);
         assert!((final_occlusion(&fc, [0.45, 0.45, 1.0]) - 0.45).abs() < 1e-7);
         assert_eq!(final_occlusion(&fc, [1.3, 1.3, 1.0]), 1.0);
     }
