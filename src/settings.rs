@@ -166,7 +166,7 @@ pub struct Settings {
     pub estimator: Estimator,
     /// `d_max`: the world-space radius of influence, in scene units (> 0).
     pub radius: f32,
-    /// `r_max`: cap of the projected radius in texels of each level, in [1, [`MAX_R_MAX`]].
+    /// `r_max`: cap of the projected radius in texels of each level, in [1, 8].
     pub r_max: f32,
     /// `d_threshold` of the downsample, in units of `radius`: children whose eye depths span
     /// more than `depth_threshold * radius` are not averaged (published: 1 at a radius of 1).
@@ -257,33 +257,35 @@ impl Default for Settings {
 #[non_exhaustive]
 pub enum Preset {
     /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 4, not interleaved, the
-    /// horizon estimator, no finest samples (the full-resolution level only upsamples): 0.067 /
-    /// 0.125 / 0.062 (0.076 / 0.134 / 0.070), more accurate than Blizzard with 8 samples (0.079
-    /// / 0.137 / 0.073) in 0.43-0.54x its time (0.60-0.90x at 512x512, two runs). `r_max` 4 is the
-    /// smallest integer cap whose ring at the capped levels (beyond half the finer level's
-    /// radius, 2 texels) holds grid offsets: 8 of its 12; at 3 the ring holds none.
+    /// horizon estimator, no finest samples (the full-resolution level only upsamples; level 1's
+    /// inner band takes the finest disc): 0.065 / 0.124 / 0.061 (0.071 / 0.128 / 0.066), more
+    /// accurate than Blizzard with 8 samples (0.079 / 0.137 / 0.073) in 0.59-0.71x its time
+    /// (0.69-0.76x at 512x512). `r_max` 4 is the smallest integer cap whose ring at the capped
+    /// levels (beyond half the finer level's radius, 2 texels) holds grid offsets: 8 of its 12;
+    /// at 3 the ring holds none.
     Low,
-    /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.064 / 0.121 /
-    /// 0.060 (0.074 / 0.128 / 0.068), at 0.51-0.61x Blizzard 8's time (0.63-0.91x at 512x512).
+    /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.062 / 0.122 /
+    /// 0.059 (0.070 / 0.124 / 0.063), at 0.69-0.77x Blizzard 8's time (0.74-0.79x at 512x512).
     /// In both each texel's octants take its whole disc, where an interleaved quarter leaves
     /// most octants one sample or none (the horizon estimator's interleaving bias; with
-    /// `interleave` Medium's settings give 0.075 / 0.140 / 0.070). With no finest samples
-    /// level 1's ring starts at the receiver; 2 or 4 finest samples (1 or 2 lines) measured
-    /// less accurate on all three scenes at 1024x1024. Geometry one to three texels wide
+    /// `interleave` Medium's settings give 0.070 / 0.138 / 0.067). 2 or 4 finest samples (2
+    /// lines, each replacing one of the 4 sectors of level 1's inner band) measured less
+    /// accurate on all three scenes at 1024x1024. Geometry one to three texels wide
     /// reaches them only through level 1: on the evaluation's thin railings Medium
     /// over-occludes more than the published estimator with 4 finest samples, Medium until
     /// 2026-12-19 (docs/evaluation.md, "Thin geometry").
     Medium,
     /// The levels the radius reaches, `r_max` 8, interleaved, the horizon estimator with 16
-    /// finest samples (4 lines of 4 steps): 0.062 / 0.112 / 0.055 (0.065 / 0.115 / 0.054). Its
+    /// finest samples (4 lines of 4 steps, half the finest disc; level 1's inner band the other
+    /// half): 0.062 / 0.109 / 0.053 (0.068 / 0.114 / 0.057). Its
     /// levels add their own rings, so a level the radius does not reach adds nothing and one it
     /// does is never left out, at any resolution or radius. The grid's choice and the finest
     /// lines: docs/estimators.md.
     High,
-    /// High with 128 finest samples (16 lines of 8 steps): 0.059 / 0.111 / 0.052 (0.060 / 0.112
-    /// / 0.050), below every peer configuration of the evaluation on the three scenes (HBAO with
-    /// 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.57-0.73x its time. Along its lines
-    /// more samples only refine the integral.
+    /// High with 128 finest samples (16 lines of 8 steps, the whole finest disc): 0.059 / 0.109
+    /// / 0.050 (0.061 / 0.111 / 0.049), below every peer configuration of the evaluation on the
+    /// three scenes (HBAO with 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.62-0.85x its
+    /// time. Along its lines more samples only refine the integral.
     Ultra,
 }
 

@@ -298,7 +298,7 @@ fn largest_odd_offset(radius: f32) -> i32 {
 
 /// The share of the finest disc that the finest lines take at eye depth `d` (twin of
 /// `finest_line_share`): each line replaces one sector of level 1's inner band (`coarse`: level
-/// 1 runs), which resolves as many sectors as it has offsets, at most [`HORIZON_SECTORS`];
+/// 1 runs), which resolves as many sectors as it has offsets, at most `HORIZON_SECTORS`;
 /// none without finest samples; all of it where the band holds no offset.
 pub fn finest_line_share(fc: &CpuFrame, d: f32, coarse: bool) -> f32 {
     if !fc.variant.inner_band() || !coarse {
