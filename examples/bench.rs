@@ -155,11 +155,12 @@ fn samples_per_pixel(
                     };
                     let offsets = reference::grid_offsets(fc, reference::grid_parity(fc, [x, y]));
                     level_walked += offsets.iter().filter(|&&o| walks(o)).count() as f64;
-                    // Interleaved, level 1 walks its inner disc's square of odd offsets again.
+                    // Interleaved, level 1 walks its inner disc again, unrolled: the odd offsets
+                    // within r_max / 2 (4 o . o <= GRID_RADIUS2), each texel all of them.
                     if horizon && settings.interleave && next.scale == 2 {
-                        // The odd offsets from -reach to reach, reach the largest odd <= inner.
-                        let reach = inner as i32 - (1 - (inner as i32 & 1));
-                        level_walked += f64::from((reach + 1) * (reach + 1));
+                        let odd = || (-3..=3).step_by(2);
+                        let pattern = odd().flat_map(|y| odd().map(move |x| x * x + y * y));
+                        level_walked += pattern.filter(|&o2| 4 * o2 <= fc.variant.grid_radius2 as i32).count() as f64;
                     }
                 }
             }

@@ -276,14 +276,14 @@ pub enum Preset {
     /// 2026-12-19 (docs/evaluation.md, "Thin geometry").
     Medium,
     /// The levels the radius reaches, `r_max` 8, interleaved, the horizon estimator with 16
-    /// finest samples (4 lines of 4 steps, half the finest disc; level 1's inner band the other
-    /// half): 0.062 / 0.109 / 0.053 (0.068 / 0.114 / 0.057). Its
+    /// finest samples (4 lines of 4 steps, half the finest disc where level 1's inner band holds
+    /// 8 sectors, the band the other half): 0.062 / 0.109 / 0.053 (0.068 / 0.114 / 0.057). Its
     /// levels add their own rings, so a level the radius does not reach adds nothing and one it
     /// does is never left out, at any resolution or radius. The grid's choice and the finest
     /// lines: docs/estimators.md.
     High,
     /// High with 128 finest samples (16 lines of 8 steps, the whole finest disc): 0.059 / 0.109
-    /// / 0.050 (0.061 / 0.111 / 0.049), below every peer configuration of the evaluation on the
+    /// / 0.049 (0.061 / 0.111 / 0.049), below every peer configuration of the evaluation on the
     /// three scenes (HBAO with 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.62-0.85x its
     /// time. Along its lines more samples only refine the integral.
     Ultra,

@@ -697,6 +697,14 @@ mod tests {
             assert_eq!(radius, r_max, "the near texel's radius is capped");
             assert_eq!(got, want, "r_max {r_max}, {finest_samples} finest samples");
         }
+        // One line (a single sample) replaces one of the 4 sectors at r_max 5.
+        assert_eq!(share(horizon, 5.0, 1, near, true).0, 0.25);
+        // At r_max 8 a texel whose finest radius lies between 2 sqrt(2) and 2 sqrt(10) pixels
+        // has a band of the 4 diagonals only: 4 lines replace all of it.
+        let mid = (1..200).map(|k| k as f32 * 0.25).find(|&d| (3.5..6.0).contains(&share(horizon, 8.0, 16, d, true).1));
+        let mid = mid.expect("a depth whose finest radius is 3.5 to 6 pixels");
+        assert_eq!(share(horizon, 8.0, 16, mid, true).0, 1.0, "4 lines, 4 sectors");
+        assert_eq!(share(horizon, 8.0, 4, mid, true).0, 0.5, "2 lines, 4 sectors");
         assert_eq!(share(horizon, 8.0, 16, near, false).0, 1.0, "no level 1");
         assert_eq!(share(crate::Estimator::Published, 8.0, 16, near, true).0, 1.0, "published");
         let (got, radius) = share(horizon, 8.0, 16, far, true);
