@@ -155,12 +155,9 @@ fn samples_per_pixel(
                     };
                     let offsets = reference::grid_offsets(fc, reference::grid_parity(fc, [x, y]));
                     level_walked += offsets.iter().filter(|&&o| walks(o)).count() as f64;
-                    // Interleaved, level 1 walks its inner disc again, unrolled: the odd offsets
-                    // within r_max / 2 (4 o . o <= GRID_RADIUS2), each texel all of them.
+                    // Interleaved, level 1 walks its inner disc again, unrolled.
                     if horizon && settings.interleave && next.scale == 2 {
-                        let odd = || (-3..=3).step_by(2);
-                        let pattern = odd().flat_map(|y| odd().map(move |x| x * x + y * y));
-                        level_walked += pattern.filter(|&o2| 4 * o2 <= fc.variant.grid_radius2 as i32).count() as f64;
+                        level_walked += reference::inner_walk_offsets(fc) as f64;
                     }
                 }
             }

@@ -46,8 +46,8 @@ float finest_line_share(float d) {
     if (FINEST_SAMPLES == 0) return 0.0;
     float inner = 0.5 * projected_radius(d, 1u);
     float offsets = 0.0;
-    [[unroll]] for (int oy = 1; oy <= GRID_MAX_OFFSET; oy += 2) {
-        [[unroll]] for (int ox = 1; ox <= GRID_MAX_OFFSET; ox += 2) {
+    [[unroll]] for (int oy = 1; oy <= INNER_MAX_OFFSET; oy += 2) {
+        [[unroll]] for (int ox = 1; ox <= INNER_MAX_OFFSET; ox += 2) {
             offsets += float(ox * ox + oy * oy) <= inner * inner ? 4.0 : 0.0;
         }
     }

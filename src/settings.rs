@@ -68,6 +68,13 @@ pub(crate) fn inner_band(estimator: Estimator, finest_samples: u32) -> bool {
     estimator == Estimator::Horizon && finest_directions(finest_samples) < HORIZON_SECTORS
 }
 
+/// o . o of the coarse grid's odd offsets o in one quadrant (both coordinates 1, 3, .. up to
+/// the largest cap's), each standing for its four mirror images.
+pub(crate) fn odd_offsets_squared() -> impl Iterator<Item = i32> {
+    let odd = || (1..=MAX_R_MAX as i32 - 1).step_by(2);
+    odd().flat_map(move |x| odd().map(move |y| x * x + y * y))
+}
+
 /// The smallest projected radius, in texels of coarse level `level`, at which the level adds
 /// to a texel's AO (below it the level adds exactly nothing). The grid's offsets are odd.
 /// Published: every offset within the square counts, so from the diagonal (1, 1), a radius
@@ -82,9 +89,7 @@ pub(crate) fn first_sample_radius(estimator: Estimator, r_max: f32, finest_sampl
         return 1.0;
     }
     let inner = if level == 1 && inner_band(estimator, finest_samples) { 0.0 } else { 0.5 * r_max };
-    let largest = MAX_R_MAX as i32 - 1;
-    let odd = || (1..=largest).step_by(2);
-    let beyond = odd().flat_map(|x| odd().map(move |y| x * x + y * y)).filter(|&o2| o2 as f32 > inner * inner);
+    let beyond = odd_offsets_squared().filter(|&o2| o2 as f32 > inner * inner);
     beyond.min().map_or(f32::INFINITY, |o2| (o2 as f32).sqrt())
 }
 

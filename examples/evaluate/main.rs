@@ -366,6 +366,17 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         out.push((format!("levels {levels}, r_max {r_max}, {finest_samples} finest samples, interleaved"), settings));
     }
     // Levels as the radius needs them (Levels::AsNeeded) at each density and finest disk.
+    let as_needed = |estimator, r_max, finest_samples, interleave| {
+        let settings = {
+            let mut s = base;
+            (s.levels, s.estimator, s.r_max, s.finest_samples, s.interleave) =
+                (Levels::AsNeeded, estimator, r_max, finest_samples, interleave);
+            s
+        };
+        let name = if estimator == Estimator::Horizon { "horizon, " } else { "" };
+        let lace = if interleave { ", interleaved" } else { "" };
+        (format!("{name}as needed, r_max {r_max}, {finest_samples} finest{lace}"), settings)
+    };
     for estimator in [Estimator::Published, Estimator::Horizon] {
         for (r_max, finest_samples, interleave) in [
             (3.0, 0, true),
@@ -379,15 +390,7 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             (5.0, 2, false),
             (5.0, 4, false),
         ] {
-            let settings = {
-                let mut s = base;
-                (s.levels, s.estimator, s.r_max, s.finest_samples, s.interleave) =
-                    (Levels::AsNeeded, estimator, r_max, finest_samples, interleave);
-                s
-            };
-            let name = if estimator == Estimator::Horizon { "horizon, " } else { "" };
-            let lace = if interleave { ", interleaved" } else { "" };
-            out.push((format!("{name}as needed, r_max {r_max}, {finest_samples} finest{lace}"), settings));
+            out.push(as_needed(estimator, r_max, finest_samples, interleave));
         }
     }
     // The horizon estimator on High's and Ultra's grid (`r_max` 8, interleaved) with no finest
@@ -395,14 +398,7 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     for (r_max, finest_samples, interleave) in
         [(8.0, 0, true), (5.0, 32, false), (8.0, 32, false), (8.0, 32, true), (5.0, 128, false), (8.0, 128, false)]
     {
-        let settings = {
-            let mut s = base;
-            (s.levels, s.estimator, s.r_max, s.finest_samples, s.interleave) =
-                (Levels::AsNeeded, Estimator::Horizon, r_max, finest_samples, interleave);
-            s
-        };
-        let lace = if interleave { ", interleaved" } else { "" };
-        out.push((format!("horizon, as needed, r_max {r_max}, {finest_samples} finest{lace}"), settings));
+        out.push(as_needed(Estimator::Horizon, r_max, finest_samples, interleave));
     }
     // Low's and Medium's grids without the coarse levels' blur.
     for r_max in [4.0, 5.0] {

@@ -33,13 +33,7 @@ const WALK: Pass = Pass {
     block: 1,
     runs_at: RunsAt::CoarseLevels,
     bindings: BINDINGS,
-    specialization: &[
-        Constant::FinestSamples,
-        Constant::FinestDirections,
-        Constant::Estimator,
-        Constant::Interleave,
-        Constant::GridRadius2,
-    ],
+    specialization: &[Constant::FinestDirections, Constant::Estimator, Constant::Interleave, Constant::GridRadius2],
     pass_constants: &[],
     timing: "samples",
 };

@@ -267,6 +267,12 @@ pub fn grid_samples(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: V
     ([ao, if fc.published_estimator() { taken } else { second }], taken)
 }
 
+/// How many offsets level 1's inner walk on an interleaved grid visits per texel, unrolled in
+/// `ao_grid` (glsl/level_ao.glsl): every odd offset within `r_max` / 2, masked or not.
+pub fn inner_walk_offsets(fc: &CpuFrame) -> usize {
+    4 * crate::settings::odd_offsets_squared().filter(|&o2| 4 * o2 <= fc.variant.grid_radius2 as i32).count()
+}
+
 /// Where a coarse level's ring starts, in its texels: half the finer level's radius (at level
 /// 1 the finest disc's, whatever its sample count).
 pub fn ring_inner_radius(fc: &CpuFrame, d: f32, scale: u32) -> f32 {
@@ -308,9 +314,7 @@ pub fn finest_line_share(fc: &CpuFrame, d: f32, coarse: bool) -> f32 {
         return 0.0;
     }
     let inner = 0.5 * projected_radius(fc, d, 1);
-    let odd = || (1..=crate::settings::MAX_R_MAX as i32 - 1).step_by(2);
-    let quadrant = odd().flat_map(|oy| odd().map(move |ox| ox * ox + oy * oy)).filter(|&o2| o2 as f32 <= inner * inner);
-    let offsets = 4 * quadrant.count();
+    let offsets = 4 * crate::settings::odd_offsets_squared().filter(|&o2| o2 as f32 <= inner * inner).count();
     if offsets > 0 {
         (fc.variant.finest_directions() as f32 / offsets.min(HORIZON_SECTORS) as f32).min(1.0)
     } else {

@@ -14,8 +14,8 @@ mod temporal;
 mod upsample;
 
 pub use ao::{
-    ao_finest, ao_grid, blur, finest_line_share, grid_offsets, grid_parity, grid_samples, line_directions,
-    poisson_disk, projected_radius, ring_inner_radius,
+    ao_finest, ao_grid, blur, finest_line_share, grid_offsets, grid_parity, grid_samples, inner_walk_offsets,
+    line_directions, poisson_disk, projected_radius, ring_inner_radius,
 };
 pub use downsample::{downsample, downsample_chain, downsample_first};
 pub use encoding::{decode_normal, encode_normal, f16_round, f16_to_f32, f32_to_f16, safe_normal};
