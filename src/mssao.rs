@@ -470,7 +470,7 @@ impl Mssao {
                 pipeline.dispatch_indirect(device, cmd, set, push_bytes, shared.slots, offset);
             } else {
                 let dst = vk::Extent2D { width: push.dst_extent[0], height: push.dst_extent[1] };
-                pipeline.dispatch(device, cmd, set, push_bytes, dst, pass.group * pass.block);
+                pipeline.dispatch(device, cmd, set, push_bytes, dst, pass.group * pass.block.side(&pipelines.variant));
             }
             stamps.stamp(vk::PipelineStageFlags2::COMPUTE_SHADER);
             let next_reads = match (step, next) {

@@ -555,6 +555,45 @@ fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_wal
     common::finish(engine, module);
 }
 
+/// Without the temporal filter the finest pass writes 2x2 blocks of pixels from shared upsample
+/// taps and gathered depths and normals, with it one pixel per invocation: on a first frame
+/// (no history, the finest samples unrotated) the two must write the same output for every
+/// preset, at an odd size (blocks past the edge), with normals given and rebuilt from depth.
+/// The arithmetic is the same, but the driver may fuse a multiply and an add in one pipeline and
+/// not the other, so a value may round to the next f16 step; a pixel or tap taken wrongly
+/// moves it by far more.
+#[test]
+fn the_finest_pass_on_blocks_and_per_pixel_agree() {
+    let (w, h) = (77, 53);
+    let (mut engine, camera) = height_field_with_sky(w, h);
+    // The spacing of f16 values at v (10 fraction bits; subnormals below 2^-14).
+    let f16_step = |v: f32| 2f32.powi(v.max(2f32.powi(-14)).log2().floor() as i32 - 10);
+    for normals_given in [true, false] {
+        engine.normals_given = normals_given;
+        for preset in Preset::ALL {
+            let mut outputs = Vec::new();
+            for temporal_weight in [None, Some(0.5)] {
+                let mut s = Settings::preset(preset, settings_radius());
+                (s.temporal_weight, s.output) = (temporal_weight, OutputValue::Occlusion);
+                let mut module = engine.module(s).unwrap();
+                engine.frame(&mut module, 0, camera, None).unwrap();
+                outputs.push(engine.read_output(&module).unwrap());
+                module.destroy();
+            }
+            let case = format!("{preset:?}, normals given {normals_given}");
+            let pairs = || outputs[0].iter().zip(&outputs[1]);
+            let beyond = pairs().filter(|(a, b)| (*a - *b).abs() > f16_step(a.max(**b))).count();
+            let differ = pairs().filter(|(a, b)| a != b).count();
+            eprintln!("{case}: {differ} pixels differ by one f16 step");
+            assert_eq!(beyond, 0, "{case}: {beyond} pixels differ by more than one f16 step between blocks and pixels");
+            assert!(differ * 100 <= outputs[0].len(), "{case}: {differ} pixels differ by a step, over 1%");
+            let occluded = outputs[0].iter().filter(|&&v| v > 0.01).count();
+            assert!(occluded > 100, "{case}: only {occluded} occluded pixels, the comparison shows little");
+        }
+    }
+    common::assert_no_messages(engine.finish());
+}
+
 /// The rotations of any run of consecutive frames spread over the circle (the three-gap
 /// theorem for multiples of the golden angle): no gap between n of them exceeds 2.7 x 2 pi / n.
 #[test]

@@ -13,7 +13,7 @@
 use super::Binding::{self, FrameConstants, Reads, Writes};
 use super::ModuleImage::{Chain, CurrentHistory, Tiles};
 use super::Relative::This;
-use super::{Constant, Pass, PassConstant, RunsAt};
+use super::{Block, Constant, Pass, PassConstant, RunsAt};
 
 /// The grid walked in loops bounded by each texel's radius.
 pub static BOUNDED: Pass = Pass {
@@ -30,7 +30,7 @@ pub static WHOLE_GRID: Pass = Pass {
 const WALK: Pass = Pass {
     shader: crate::shaders::COARSE_AO_COMP,
     group: super::TILE,
-    block: 1,
+    block: Block::Texel,
     runs_at: RunsAt::CoarseLevels,
     bindings: BINDINGS,
     specialization: &[Constant::FinestDirections, Constant::Estimator, Constant::Interleave, Constant::GridRadius2],

@@ -5,14 +5,14 @@
 use super::Binding::{FrameConstants, Reads, Writes};
 use super::ModuleImage::{Chain, CurrentHistory, LevelAo};
 use super::Relative::{Coarser, This};
-use super::{Constant, Pass, RunsAt};
+use super::{Block, Constant, Pass, RunsAt};
 
 /// The pass.
 pub static PASS: Pass = Pass {
     shader: crate::shaders::COARSE_LEVEL_COMP,
     group: 8,
     // The four texels of a block share 16 blur taps (36 apart) and 9 upsample taps (16).
-    block: 2,
+    block: Block::Quad,
     runs_at: RunsAt::CoarseLevels,
     // At the coarsest level stand-ins fill the coarser level's bindings.
     bindings: &[

@@ -6,13 +6,13 @@ use super::Binding::{self, Engine, Reads, Writes};
 use super::EngineImage::{Depth, Normal};
 use super::ModuleImage::{Chain, Tiles};
 use super::Relative::{Finer, This};
-use super::{Constant, Pass, PassConstant, RunsAt};
+use super::{Block, Constant, Pass, PassConstant, RunsAt};
 
 /// The downsample writing level 1, from the engine's images.
 pub static FIRST: Pass = Pass {
     shader: crate::shaders::DOWNSAMPLE_COMP,
     group: super::TILE,
-    block: 1,
+    block: Block::Texel,
     runs_at: RunsAt::FirstCoarseLevel,
     // Both passes keep every binding: the SPIR-V uses those of both levels (Vulkan's static
     // use ignores specialisation). A stand-in fills the finer chain level here.
@@ -26,7 +26,7 @@ pub static FIRST: Pass = Pass {
 pub static DEEPER: Pass = Pass {
     shader: crate::shaders::DOWNSAMPLE_COMP,
     group: super::TILE,
-    block: 1,
+    block: Block::Texel,
     runs_at: RunsAt::DeeperCoarseLevels,
     // The engine's images stay bound, unread.
     bindings: BINDINGS,

@@ -1,17 +1,18 @@
 //! The finest-level pass (`glsl/finest_level.comp`): AO at full resolution, upsample of
-//! level 1, final combine and temporal reprojection; writes the output and the history.
+//! level 1, final combine and temporal reprojection; writes the output and the history. Without
+//! the temporal filter each invocation writes a 2x2 block of pixels ([`Block::QuadWithoutTemporal`]).
 
 use super::Binding::{Engine, FrameConstants, Reads, Writes};
 use super::EngineImage::{Depth, Normal};
 use super::ModuleImage::{Chain, CurrentHistory, LevelAo, Output, PreviousHistory};
 use super::Relative::Coarser;
-use super::{Constant, Pass, RunsAt};
+use super::{Block, Constant, Pass, RunsAt};
 
 /// The pass.
 pub static PASS: Pass = Pass {
     shader: crate::shaders::FINEST_LEVEL_COMP,
     group: 8,
-    block: 1,
+    block: Block::QuadWithoutTemporal,
     runs_at: RunsAt::Finest,
     // With one level stand-ins fill level 1's bindings.
     bindings: &[

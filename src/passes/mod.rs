@@ -115,9 +115,8 @@ pub struct Pass {
     pub shader: &'static [u32],
     /// Workgroup side (`local_size_x` = `local_size_y` in the shader).
     pub group: u32,
-    /// Side of the square of texels each invocation writes: 1, or 2 where the four texels of
-    /// a 2x2 block share their neighbours' reads.
-    pub block: u32,
+    /// The square of texels each invocation writes.
+    pub block: Block,
     /// Which levels it is dispatched at, once each.
     pub runs_at: RunsAt,
     /// Binding `i` of its one descriptor set is `bindings[i]`.
@@ -129,6 +128,36 @@ pub struct Pass {
     pub pass_constants: &'static [(PassConstant, u32)],
     /// Its name in [`crate::PassTiming`]: followed by the level where it runs at several.
     pub timing: &'static str,
+}
+
+/// The square of texels each invocation of a pass writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Block {
+    /// One texel.
+    Texel,
+    /// A 2x2 block, whose four texels share their neighbours' reads.
+    Quad,
+    /// A 2x2 block without the temporal filter, one texel with it: the finest pass, whose
+    /// pixels share their upsample taps and G-buffer gathers but not the filter's history
+    /// reads, each at the pixel's own reprojected point (`QUAD_BLOCKS` in the shader).
+    QuadWithoutTemporal,
+}
+
+impl Block {
+    /// Side of the square, in texels, under `variant`.
+    pub fn side(self, variant: &ShaderVariant) -> u32 {
+        match self {
+            Block::Texel => 1,
+            Block::Quad => 2,
+            Block::QuadWithoutTemporal => {
+                if variant.temporal {
+                    1
+                } else {
+                    2
+                }
+            }
+        }
+    }
 }
 
 /// The levels a pass is dispatched at.
