@@ -264,13 +264,13 @@ pub enum Preset {
     /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 4, not interleaved, the
     /// horizon estimator, no finest samples (the full-resolution level only upsamples; level 1's
     /// inner band takes the finest disc): 0.065 / 0.124 / 0.061 (0.071 / 0.128 / 0.066), more
-    /// accurate than Blizzard with 8 samples (0.079 / 0.137 / 0.073) in 0.59-0.71x its time
-    /// (0.69-0.76x at 512x512). `r_max` 4 is the smallest integer cap whose ring at the capped
+    /// accurate than Blizzard with 8 samples (0.079 / 0.137 / 0.073) in 0.52-0.72x its time
+    /// (0.60-0.68x at 512x512 in two of three runs; docs/evaluation.md). `r_max` 4 is the smallest integer cap whose ring at the capped
     /// levels (beyond half the finer level's radius, 2 texels) holds grid offsets: 8 of its 12;
     /// at 3 the ring holds none.
     Low,
     /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.062 / 0.122 /
-    /// 0.059 (0.070 / 0.124 / 0.063), at 0.69-0.77x Blizzard 8's time (0.74-0.79x at 512x512).
+    /// 0.059 (0.070 / 0.124 / 0.063), at 0.61-0.68x Blizzard 8's time (0.61-0.75x at 512x512 in two of three runs).
     /// In both each texel's octants take its whole disc, where an interleaved quarter leaves
     /// most octants one sample or none (the horizon estimator's interleaving bias; with
     /// `interleave` Medium's settings give 0.070 / 0.138 / 0.067). 2 or 4 finest samples (2
@@ -289,7 +289,7 @@ pub enum Preset {
     High,
     /// High with 128 finest samples (16 lines of 8 steps, the whole finest disc): 0.059 / 0.109
     /// / 0.049 (0.061 / 0.111 / 0.049), below every peer configuration of the evaluation on the
-    /// three scenes (HBAO with 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.62-0.85x its
+    /// three scenes (HBAO with 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.54-0.81x its
     /// time. Along its lines more samples only refine the integral.
     Ultra,
 }
