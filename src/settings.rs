@@ -265,18 +265,18 @@ pub enum Preset {
     /// horizon estimator, no finest samples (the full-resolution level only upsamples; level 1's
     /// inner band takes the finest disc): 0.065 / 0.124 / 0.061 (0.071 / 0.128 / 0.066), more
     /// accurate than Blizzard with 8 samples (0.079 / 0.137 / 0.073) in 0.52-0.72x its time
-    /// (0.60-0.68x at 512x512 in two of three runs; docs/evaluation.md). `r_max` 4 is the smallest integer cap whose ring at the capped
-    /// levels (beyond half the finer level's radius, 2 texels) holds grid offsets: 8 of its 12;
-    /// at 3 the ring holds none.
+    /// (0.60-0.85x at 512x512 in two of three runs; docs/evaluation.md). `r_max` 4 is the
+    /// smallest integer cap whose ring at the capped levels (beyond half the finer level's
+    /// radius, 2 texels) holds grid offsets: 8 of its 12; at 3 the ring holds none.
     Low,
     /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.062 / 0.122 /
-    /// 0.059 (0.070 / 0.124 / 0.063), at 0.61-0.68x Blizzard 8's time (0.61-0.75x at 512x512 in two of three runs).
-    /// In both each texel's octants take its whole disc, where an interleaved quarter leaves
-    /// most octants one sample or none (the horizon estimator's interleaving bias; with
-    /// `interleave` Medium's settings give 0.070 / 0.138 / 0.067). 2 or 4 finest samples (2
-    /// lines, each replacing one of the 4 sectors of level 1's inner band) measured less
-    /// accurate on all three scenes at 1024x1024. Geometry one to three texels wide
-    /// reaches them only through level 1: on the evaluation's thin railings Medium
+    /// 0.059 (0.070 / 0.124 / 0.063), at 0.61-0.68x Blizzard 8's time (0.61-0.88x at
+    /// 512x512 in two of three runs). In both each texel's octants take its whole disc, where an
+    /// interleaved quarter leaves most octants one sample or none (the horizon estimator's
+    /// interleaving bias; with `interleave` Medium's settings give 0.070 / 0.138 / 0.067). 2 or
+    /// 4 finest samples (2 lines, each replacing one of the 4 sectors of level 1's inner band)
+    /// measured less accurate on all three scenes at 1024x1024. Geometry one to three texels
+    /// wide reaches them only through level 1: on the evaluation's thin railings Medium
     /// over-occludes more than the published estimator with 4 finest samples, Medium until
     /// 2026-12-19 (docs/evaluation.md, "Thin geometry").
     Medium,

@@ -213,3 +213,15 @@ fn the_tile_is_the_workgroup_of_the_downsample_and_of_the_samples_pass() {
     assert!(samples.lines().any(|l| l.trim() == group), "glsl/coarse_ao.comp: {group}");
     assert!(samples.contains("layout(local_size_x = GROUP_SIZE, local_size_y = GROUP_SIZE) in;"));
 }
+
+/// A pass's dispatch is sized by its `Block` (src/passes/), the texels each invocation writes by
+/// its shader: the finest pass writes 2x2 blocks exactly when the temporal filter is off.
+#[test]
+fn the_finest_pass_dispatches_the_blocks_its_shader_writes() {
+    use mssao::passes::{finest_level, Block};
+    assert_eq!(finest_level::PASS.block, Block::QuadWithoutTemporal);
+    let shader = read("glsl/finest_level.comp");
+    let rule = "const bool QUAD_BLOCKS = !TEMPORAL;";
+    assert!(shader.lines().any(|l| l.trim() == rule), "glsl/finest_level.comp: {rule}");
+    assert!(shader.contains("if (QUAD_BLOCKS) {"), "glsl/finest_level.comp: main() branches on QUAD_BLOCKS");
+}
