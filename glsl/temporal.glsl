@@ -23,31 +23,28 @@ bool history_matches(uint h, float d) {
 float temporal_blend(vec3 pos, float ao, ivec2 extent) {
     if (!TEMPORAL || frame.history_valid == 0u) return ao;
     vec4 clip = frame.reproject * vec4(pos, 1.0);
-    if (!(clip.w > 0.0)) return ao;
+    bool front = clip.w > 0.0;
     vec2 uv = (clip.xy / clip.w) * 0.5 + 0.5;
     float w = frame.history_weight;
     if (frame.history_taps == HISTORY_TAPS_NEAREST) {
         vec2 texel = floor(uv * vec2(extent));
-        if (!(all(greaterThanEqual(texel, vec2(0.0))) && all(lessThan(texel, vec2(extent))))) return ao;
-        uint h = read_history(ivec2(texel));
-        if (!history_matches(h, clip.w)) return ao;
-        return w * history_ao(h) + (1.0 - w) * ao;
+        bool inside = front && all(greaterThanEqual(texel, vec2(0.0))) && all(lessThan(texel, vec2(extent)));
+        uint h = read_history(clamp(ivec2(texel), ivec2(0), extent - 1));
+        return inside && history_matches(h, clip.w) ? w * history_ao(h) + (1.0 - w) * ao : ao;
     }
     vec2 at = uv * vec2(extent) - 0.5;
     vec2 base = floor(at);
     vec2 f = at - base;
     float sum = 0.0;
     float weights = 0.0;
-    for (int k = 0; k < 4; k++) {
+    [[unroll]] for (int k = 0; k < 4; k++) {
         vec2 o = vec2(float(k & 1), float(k >> 1));
         vec2 texel = base + o;
-        if (!(all(greaterThanEqual(texel, vec2(0.0))) && all(lessThan(texel, vec2(extent))))) continue;
-        uint h = read_history(ivec2(texel));
-        if (!history_matches(h, clip.w)) continue;
-        float tap = mix(1.0 - f.x, f.x, o.x) * mix(1.0 - f.y, f.y, o.y);
+        bool inside = front && all(greaterThanEqual(texel, vec2(0.0))) && all(lessThan(texel, vec2(extent)));
+        uint h = read_history(clamp(ivec2(texel), ivec2(0), extent - 1));
+        float tap = inside && history_matches(h, clip.w) ? mix(1.0 - f.x, f.x, o.x) * mix(1.0 - f.y, f.y, o.y) : 0.0;
         sum += tap * history_ao(h);
         weights += tap;
     }
-    if (!(weights > 0.0)) return ao;
-    return w * (sum / weights) + (1.0 - w) * ao;
+    return weights > 0.0 ? w * (sum / weights) + (1.0 - w) * ao : ao;
 }

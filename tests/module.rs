@@ -213,10 +213,12 @@ fn on_thin_geometry(p: Vec3) -> bool {
     p.y > 0.01 && p.z > 0.01
 }
 
-/// Along the thin scene's sub-texel path, the GPU's temporal filter follows its CPU twin frame
-/// by frame (each frame fed the GPU's own history) with both history footprints.
+/// Along the thin scene's sub-texel path, and over a last jump of about three texels that takes
+/// the image's edge columns and rows off the previous frame, the GPU's temporal filter follows
+/// its CPU twin frame by frame (each frame fed the GPU's own history) with both history
+/// footprints.
 #[test]
-fn temporal_filter_follows_the_reference_on_thin_geometry_under_a_sub_texel_strafe() {
+fn temporal_filter_follows_the_reference_on_thin_geometry_under_a_sub_texel_strafe_and_a_jump() {
     let prims = scene::thin_railings().1;
     let size = 256;
     for taps in [HistoryTaps::DepthBilinear, HistoryTaps::Nearest] {
@@ -231,9 +233,11 @@ fn temporal_filter_follows_the_reference_on_thin_geometry_under_a_sub_texel_stra
         let levels = module.levels().count;
         let extent = module.extent();
         let mut history = vec![0u32; (size * size) as usize];
-        for t in 0..4 {
-            let camera = thin_camera(t);
-            let previous = (t > 0).then(|| thin_camera(t - 1));
+        // Frames 0 to 3 of the path, then frame 12: 3.15 texels across and 1.35 up from frame 3.
+        let path = [0, 1, 2, 3, 12];
+        for (t, &frame) in path.iter().enumerate() {
+            let camera = thin_camera(frame);
+            let previous = (t > 0).then(|| thin_camera(path[t - 1]));
             if t > 0 {
                 engine.gbuffer = scene::raycast(&prims, &camera, size, size, 1.0);
                 engine.upload().unwrap();
