@@ -109,13 +109,19 @@ void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, f
     }
 }
 
+// The mean of an octant quantity (octants 0..3 and 4..7) over the octants where a sample landed
+// (>= 0; -1: none), 0 where none did.
+float mean_where_seen(vec4 flat_octants, vec4 steep_octants) {
+    float count = dot(step(vec4(0.0), flat_octants) + step(vec4(0.0), steep_octants), vec4(1.0));
+    return count > 0.0 ? dot(max(flat_octants, 0.0) + max(steep_octants, 0.0), vec4(1.0)) / count : 0.0;
+}
+
 // A level's horizon AO: per octant S max(0, 1 - U_in / U), averaged over the octants seen.
 float horizon_result(Horizon h) {
     // An octant where no inner sample landed takes the mean inner horizon of those where one
     // did (0 when none did), as the octants without a ring sample are taken to be like the others.
     vec4 seen_inner = step(vec4(0.0), h.inner), seen_inner_steep = step(vec4(0.0), h.inner_steep);
-    float inner_count = dot(seen_inner + seen_inner_steep, vec4(1.0));
-    float inner_mean = inner_count > 0.0 ? dot(max(h.inner, 0.0) + max(h.inner_steep, 0.0), vec4(1.0)) / inner_count : 0.0;
+    float inner_mean = mean_where_seen(h.inner, h.inner_steep);
     vec4 inner = mix(vec4(inner_mean), h.inner, seen_inner);
     vec4 inner_steep = mix(vec4(inner_mean), h.inner_steep, seen_inner_steep);
     vec4 visible = max(h.occlusion, 0.0) * max(vec4(0.0), 1.0 - inner / max(h.top, vec4(1e-30)));
@@ -129,9 +135,7 @@ float horizon_result(Horizon h) {
 // level's resolution: per octant S_in = max of rho u over the inner samples (the band [0, U_in]
 // at its mean falloff, as the ring's), averaged over the octants an inner sample landed in.
 float horizon_band(Horizon h) {
-    vec4 seen = step(vec4(0.0), h.inner_occlusion) + step(vec4(0.0), h.inner_occlusion_steep);
-    float sectors = dot(seen, vec4(1.0));
-    return sectors > 0.0 ? dot(max(h.inner_occlusion, 0.0) + max(h.inner_occlusion_steep, 0.0), vec4(1.0)) / sectors : 0.0;
+    return mean_where_seen(h.inner_occlusion, h.inner_occlusion_steep);
 }
 
 // Adds the sample at texel q to (sum, count) and, for the horizon estimator, to h (`ring` as

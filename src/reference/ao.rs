@@ -115,22 +115,10 @@ impl Horizon {
         // An octant where no inner sample landed takes the mean inner horizon of those where
         // one did (0 when none did), as the octants without a ring sample are taken to be like
         // the others.
-        let (mut in_sum, mut in_n) = (0.0, 0.0);
-        for k in 0..HORIZON_SECTORS {
-            if self.inner[k] >= 0.0 {
-                in_sum += self.inner[k];
-                in_n += 1.0;
-            }
-        }
+        let inner_mean = mean_where_seen(&self.inner);
         for k in 0..HORIZON_SECTORS {
             if self.occlusion[k] >= 0.0 {
-                let inner = if self.inner[k] >= 0.0 {
-                    self.inner[k]
-                } else if in_n > 0.0 {
-                    in_sum / in_n
-                } else {
-                    0.0
-                };
+                let inner = if self.inner[k] >= 0.0 { self.inner[k] } else { inner_mean };
                 visible += self.occlusion[k] * (1.0 - inner / self.top[k].max(1e-30)).max(0.0);
                 sectors += 1.0;
             }
@@ -146,18 +134,19 @@ impl Horizon {
     /// per sector the max of rho u over the inner samples, the mean over the sectors an inner
     /// sample landed in.
     pub fn band(&self) -> f32 {
-        let (mut visible, mut sectors) = (0.0, 0.0);
-        for occlusion in self.inner_occlusion {
-            if occlusion >= 0.0 {
-                visible += occlusion;
-                sectors += 1.0;
-            }
-        }
-        if sectors > 0.0 {
-            visible / sectors
-        } else {
-            0.0
-        }
+        mean_where_seen(&self.inner_occlusion)
+    }
+}
+
+/// The mean of a per-sector quantity over the sectors where a sample landed (>= 0; -1: none), 0
+/// where none did (twin of `mean_where_seen`).
+fn mean_where_seen(values: &[f32; HORIZON_SECTORS]) -> f32 {
+    let seen = values.iter().filter(|&&v| v >= 0.0);
+    let (sum, count) = seen.fold((0.0f32, 0.0f32), |(sum, count), &v| (sum + v, count + 1.0));
+    if count > 0.0 {
+        sum / count
+    } else {
+        0.0
     }
 }
 
