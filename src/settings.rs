@@ -285,7 +285,10 @@ pub enum Preset {
     /// 8 sectors, the band the other half): 0.062 / 0.109 / 0.053 (0.068 / 0.114 / 0.057). Its
     /// levels add their own rings, so a level the radius does not reach adds nothing and one it
     /// does is never left out, at any resolution or radius. The grid's choice and the finest
-    /// lines: docs/estimators.md.
+    /// lines: docs/estimators.md. `r_max` 8 is the smallest integer cap at which every texel's
+    /// interleaved quarter of the capped levels' ring (beyond 4 texels) gives each of the 8
+    /// sectors a sample: 10 of the ring's 40 offsets per texel; at 7 a texel's quarter reaches 5
+    /// sectors, at 6 seven.
     High,
     /// High with 128 finest samples (16 lines of 8 steps, the whole finest disc): 0.059 / 0.109
     /// / 0.049 (0.061 / 0.111 / 0.049), below every peer configuration of the evaluation on the

@@ -703,4 +703,45 @@ mod tests {
         let (got, radius) = share(horizon, 8.0, 16, far, true);
         assert!(radius < 2.0 * 2f32.sqrt() && got == 1.0, "radius {radius}: share {got}");
     }
+
+    /// The presets' caps follow from the grid and the eight sectors: each is the smallest
+    /// integer cap at which a capped level's ring (its offsets beyond half the cap, as
+    /// `ring_inner_radius` puts it there) gives every sector of a camera-facing receiver a
+    /// sample, from the offsets each texel takes itself: Low's whole grid at 4 (8 offsets, one
+    /// per sector; at 3 the ring is empty), High's and Ultra's interleaved quarter at 8 (10 of
+    /// the ring's 40 offsets per parity; at 7 and 6 each parity sees 5 and 7 sectors, so the
+    /// blur would average horizons missing from some texels).
+    #[test]
+    fn each_presets_cap_is_the_smallest_whose_ring_gives_every_sector_a_sample() {
+        use crate::settings::MAX_R_MAX;
+        use crate::{Preset, Settings};
+        let camera = Camera { view: Mat4::IDENTITY, projection: Mat4::perspective_rh(1.0, 1.0, 0.1, 100.0) };
+        // The fewest sectors any parity's capped ring holds at `cap`.
+        let fewest_sectors = |preset: Preset, cap: f32| {
+            let s = Settings { r_max: cap, ..Settings::preset(preset, 1.0) };
+            let fc = cpu_frame(&s, camera, 16, 16, true).unwrap();
+            let parities = [[0, 0], [1, 0], [0, 1], [1, 1]];
+            (parities.iter())
+                .map(|&parity| {
+                    let mut seen = [false; HORIZON_SECTORS];
+                    for [ox, oy] in grid_offsets(&fc, parity) {
+                        let o2 = (ox * ox + oy * oy) as f32;
+                        if o2 <= cap * cap && o2 > 0.25 * cap * cap {
+                            seen[Horizon::sector(ox as f32, oy as f32)] = true;
+                        }
+                    }
+                    seen.iter().filter(|&&s| s).count()
+                })
+                .min()
+                .unwrap()
+        };
+        for preset in [Preset::Low, Preset::High, Preset::Ultra] {
+            let smallest = (1..=MAX_R_MAX as u32)
+                .map(|cap| cap as f32)
+                .find(|&cap| fewest_sectors(preset, cap) == HORIZON_SECTORS);
+            assert_eq!(smallest, Some(Settings::preset(preset, 1.0).r_max), "{preset:?}");
+        }
+        assert_eq!(fewest_sectors(Preset::High, 7.0), 5);
+        assert_eq!(fewest_sectors(Preset::High, 6.0), 7);
+    }
 }
