@@ -26,61 +26,62 @@ shared uint group_nearest;
 
 #include "engine_gbuffer.glsl"
 
-// Depth and eye-space normal of the full-resolution texel p (inside the image). A sky texel
-// (d = 0) still gets a normal, at unit depth, and a zero engine normal faces the camera from
-// no nearer than unit depth, as in GBuffer::texel.
-void read_engine(ivec2 p, out float d, out vec3 n) {
-    ivec2 extent = ivec2(pc.src_extent);
-    d = engine_depth_at(p, extent);
-    n = engine_normal_at(p, NORMAL_ENCODING == NORMAL_ENCODING_FROM_DEPTH ? (d > 0.0 ? d : 1.0) : max(d, 1.0), extent);
+// Child k (0..3, x then y) of the chain texel p: its texel in the level below.
+ivec2 child_texel(ivec2 p, int k) { return min(2 * p + ivec2(k & 1, k >> 1), ivec2(pc.src_extent) - 1); }
+
+// The eye-space normal of child k, decoded at normal_depth[k]: the engine's (read, or
+// rebuilt from depth) or the chain's bits.
+vec3 child_normal(ivec2 p, int k, vec4 normal_depth, uvec4 bits) {
+    if (!FIRST_LEVEL) return decode_normal(k == 0 ? bits.x : (k == 1 ? bits.y : (k == 2 ? bits.z : bits.w)));
+    float d = k == 0 ? normal_depth.x : (k == 1 ? normal_depth.y : (k == 2 ? normal_depth.z : normal_depth.w));
+    return engine_normal_at(child_texel(p, k), d, ivec2(pc.src_extent));
 }
 
-// Writes the chain texel p, and takes its depth into the workgroup's nearest.
+// Writes the chain texel p, and takes its depth into the workgroup's nearest. The rule needs
+// every child's depth but at most two children's normals, so the depths are sorted with the
+// children's indices and only the middle children's normals are read and decoded (one
+// texture read each at level 1, where gathering all four took three).
 void downsample(ivec2 p) {
-    ivec2 last = ivec2(pc.src_extent) - 1;
+    // Level 1 gathers its four children's depths in one fetch: at the corner they share, the
+    // gather returns texels 2p and 2p + 1 on each axis (the clamp-to-edge sampler repeats the
+    // last row and column, as child_texel does), in the order (0, 1), (1, 1), (1, 0), (0, 0).
+    vec4 gathered;
+    uvec4 normal_bits;
+    if (FIRST_LEVEL) gathered = textureGather(engine_depth, vec2(2 * p + 1) / vec2(pc.src_extent), 0).wzxy;
     float z[4];
-    vec3 n[4];
-    // With a normal image, level 1 gathers its four children's depths and normal components
-    // (four fetches instead of eight): at the corner they share, the gather returns texels
-    // 2p and 2p + 1 on each axis, and the clamp-to-edge sampler repeats the last row and
-    // column as the min() below does. Its order is (0, 1), (1, 1), (1, 0), (0, 0).
-    const bool GATHER = FIRST_LEVEL && NORMAL_ENCODING != NORMAL_ENCODING_FROM_DEPTH;
-    vec4 gz, gx, gy, gn;
-    if (GATHER) {
-        vec2 corner = vec2(2 * p + 1) / vec2(pc.src_extent);
-        gz = textureGather(engine_depth, corner, 0);
-        gx = textureGather(engine_normal, corner, 0);
-        gy = textureGather(engine_normal, corner, 1);
-        gn = textureGather(engine_normal, corner, 2);
-    }
+    int child[4];
     [[unroll]] for (int k = 0; k < 4; ++k) {
-        ivec2 c = min(2 * p + ivec2(k & 1, k >> 1), last);
-        if (GATHER) {
-            int g = k == 0 ? 3 : (k == 1 ? 2 : (k == 2 ? 0 : 1));
-            z[k] = eye_depth(gz[g]);
-            n[k] = engine_normal_decoded(vec3(gx[g], gy[g], gn[g]), c, max(z[k], 1.0));
-        } else if (FIRST_LEVEL) {
-            read_engine(c, z[k], n[k]);
+        ivec2 c = child_texel(p, k);
+        if (FIRST_LEVEL) {
+            z[k] = eye_depth(gathered[k]);
         } else {
             uvec2 t = imageLoad(src_chain, c).xy;
             z[k] = uintBitsToFloat(t.x);
-            n[k] = decode_normal(t.y);
+            normal_bits[k] = t.y;
         }
+        child[k] = k;
+    }
+    // The depth each child's normal is decoded at: a sky child (0) at unit depth, and an engine
+    // normal from no nearer than unit depth, as in GBuffer::texel.
+    vec4 normal_depth = vec4(z[0], z[1], z[2], z[3]);
+    normal_depth = NORMAL_ENCODING == NORMAL_ENCODING_FROM_DEPTH
+        ? mix(normal_depth, vec4(1.0), equal(normal_depth, vec4(0.0)))
+        : max(normal_depth, vec4(1.0));
+    [[unroll]] for (int k = 0; k < 4; ++k) {
         if (z[k] == 0.0) z[k] = 1.0 / 0.0; // sky sorts after every surface
     }
     // Sorting network (same order as the reference): ties keep a fixed, shared order.
-#define COMPARE_SWAP(a, b) if (z[b] < z[a]) { float tz = z[a]; z[a] = z[b]; z[b] = tz; vec3 tn = n[a]; n[a] = n[b]; n[b] = tn; }
+#define COMPARE_SWAP(a, b) if (z[b] < z[a]) { float tz = z[a]; z[a] = z[b]; z[b] = tz; int tc = child[a]; child[a] = child[b]; child[b] = tc; }
     COMPARE_SWAP(0, 1) COMPARE_SWAP(2, 3) COMPARE_SWAP(0, 2) COMPARE_SWAP(1, 3) COMPARE_SWAP(1, 2)
-    float d;
-    vec3 normal;
-    if (z[3] - z[0] <= frame.depth_threshold) {
+    bool mean = z[3] - z[0] <= frame.depth_threshold;
+    vec3 n1 = child_normal(p, child[1], normal_depth, normal_bits);
+    float d = z[1];
+    vec3 normal = n1;
+    if (mean) {
+        vec3 sum = n1 + child_normal(p, child[2], normal_depth, normal_bits);
         d = 0.5 * (z[1] + z[2]);
-        vec3 sum = n[1] + n[2];
         // Opposite normals average to zero: keep the nearer child's.
-        normal = dot(sum, sum) > 1e-12 ? normalize(sum) : n[1];
-    } else {
-        d = z[1];
-        normal = n[1];
+        normal = dot(sum, sum) > 1e-12 ? normalize(sum) : n1;
     }
     if (isinf(d)) d = 0.0;
     imageStore(dst_chain, p, uvec4(encode_gbuffer(d, normal), 0u, 0u));
