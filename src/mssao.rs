@@ -161,7 +161,8 @@ pub struct Output {
 /// One pass's GPU time.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PassTiming {
-    /// `downsample N`, `level N` or `finest`.
+    /// `downsample N` (coarse level N's depth and normals), `samples N` (its grid samples),
+    /// `level N` (its blur, upsample and combine) or `finest` (the full-resolution pass).
     pub name: String,
     /// Milliseconds between the timestamps around it.
     pub ms: f64,

@@ -192,8 +192,9 @@ pub struct Settings {
     /// pixel, nearest first, 0 to 128 (1, 2, 4, 8 or 16 lines, at least half as many steps
     /// each as there are lines: 16 samples are 4 lines of 4 steps, 64 8 of 8, 128 16 of 8).
     /// The finest pass costs about in proportion. With 0 the full-resolution level only
-    /// upsamples the coarser levels (at least 2 of them), leaving contact occlusion within a
-    /// texel of level 1 to level 1.
+    /// upsamples the coarser levels, leaving contact occlusion within a texel of level 1 to
+    /// level 1: refused with [`Levels::Fixed`]`(1)`, and where the image allows no coarse level
+    /// (1x1) the output is unoccluded.
     pub finest_samples: u32,
     /// 3x3 bilateral blur of each coarse level's AO.
     pub blur: bool,
@@ -267,7 +268,8 @@ pub enum Preset {
     /// accurate than Blizzard with 8 samples (0.079 / 0.137 / 0.073) in 0.52-0.72x its time
     /// (0.60-0.85x at 512x512 in two of three runs; docs/evaluation.md). `r_max` 4 is the
     /// smallest integer cap whose ring at the capped levels (beyond half the finer level's
-    /// radius, 2 texels) holds grid offsets: 8 of its 12; at 3 the ring holds none.
+    /// radius, 2 texels) gives each of the 8 sectors a sample: 8 of its 12 offsets, one per
+    /// sector; at 2 the ring's four diagonals reach 4 sectors, at 3 the ring is empty.
     Low,
     /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.062 / 0.122 /
     /// 0.059 (0.070 / 0.124 / 0.063), at 0.61-0.68x Blizzard 8's time (0.61-0.88x at

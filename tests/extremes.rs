@@ -222,6 +222,18 @@ fn sizes_from_one_texel_to_thousands() {
         let g = scene::raycast(&sphere_on_plane(), &cam, w, h, 1.0);
         check_frame(&mut e, &format!("{w}x{h}"), g, cam, base_settings());
     }
+    // A one-texel image has only the full-resolution level, so Low and Medium, which take no
+    // finest samples, have no level that samples: no occlusion, on the GPU and in the twin.
+    for preset in mssao::Preset::ALL {
+        let cam = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::new(0.0, 0.5, 0.0), 1.0, 0.1, 100.0);
+        let g = scene::raycast(&sphere_on_plane(), &cam, 1, 1, 1.0);
+        let mut settings = Settings::preset(preset, 1.0);
+        (settings.temporal_weight, settings.output) = (None, OutputValue::Occlusion);
+        let out = check_frame(&mut e, &format!("{preset:?} at 1x1"), g, cam, settings);
+        if settings.finest_samples == 0 {
+            assert_eq!(out, [0.0], "{preset:?} at 1x1");
+        }
+    }
     // More levels than a 3x5 image allows: clamped, and the reason says so.
     let cam = scene::camera(Vec3::new(0.0, 2.0, 5.0), Vec3::ZERO, 0.6, 0.1, 100.0);
     e.gbuffer = scene::raycast(&sphere_on_plane(), &cam, 3, 5, 1.0);

@@ -704,29 +704,34 @@ mod tests {
         assert!(radius < 2.0 * 2f32.sqrt() && got == 1.0, "radius {radius}: share {got}");
     }
 
-    /// The presets' caps follow from the grid and the eight sectors: each is the smallest
-    /// integer cap at which a capped level's ring (its offsets beyond half the cap, as
-    /// `ring_inner_radius` puts it there) gives every sector of a camera-facing receiver a
-    /// sample, from the offsets each texel takes itself: Low's whole grid at 4 (8 offsets, one
-    /// per sector; at 3 the ring is empty), High's and Ultra's interleaved quarter at 8 (10 of
-    /// the ring's 40 offsets per parity; at 7 and 6 each parity sees 5 and 7 sectors, so the
-    /// blur would average horizons missing from some texels).
+    /// Low's, High's and Ultra's caps follow from the grid and the eight sectors: each is the
+    /// smallest integer cap at which a capped level's ring (the offsets within the level's
+    /// radius and beyond `ring_inner_radius`, both read from the twin where the radius reaches
+    /// the cap) gives every sector of a camera-facing receiver a sample, from the offsets each
+    /// texel takes itself. Low's whole grid at 4 (8 offsets, one per sector; at 2 the ring's
+    /// four diagonals reach 4 sectors, at 3 it is empty), High's and Ultra's interleaved quarter
+    /// at 8 (10 of the ring's 40 offsets per parity; at 6 and 7 each parity sees 7 and 5
+    /// sectors, so the blur would average horizons some texels never saw). Medium's 5 follows
+    /// another rule (Low's grid with more ring offsets) and is not checked here.
     #[test]
-    fn each_presets_cap_is_the_smallest_whose_ring_gives_every_sector_a_sample() {
+    fn low_high_and_ultra_caps_are_the_smallest_whose_ring_gives_every_sector_a_sample() {
         use crate::settings::MAX_R_MAX;
         use crate::{Preset, Settings};
         let camera = Camera { view: Mat4::IDENTITY, projection: Mat4::perspective_rh(1.0, 1.0, 0.1, 100.0) };
-        // The fewest sectors any parity's capped ring holds at `cap`.
+        let (depth, scale) = (1.0, 4);
+        // The fewest sectors any parity's capped ring holds at `cap`, at level 2.
         let fewest_sectors = |preset: Preset, cap: f32| {
-            let s = Settings { r_max: cap, ..Settings::preset(preset, 1.0) };
+            let s = Settings { r_max: cap, ..Settings::preset(preset, 1000.0) };
             let fc = cpu_frame(&s, camera, 16, 16, true).unwrap();
+            let (r, inner) = (projected_radius(&fc, depth, scale), ring_inner_radius(&fc, depth, scale));
+            assert_eq!(r, cap, "the radius reaches the cap");
             let parities = [[0, 0], [1, 0], [0, 1], [1, 1]];
             (parities.iter())
                 .map(|&parity| {
                     let mut seen = [false; HORIZON_SECTORS];
                     for [ox, oy] in grid_offsets(&fc, parity) {
                         let o2 = (ox * ox + oy * oy) as f32;
-                        if o2 <= cap * cap && o2 > 0.25 * cap * cap {
+                        if o2 <= r * r && o2 > inner * inner {
                             seen[Horizon::sector(ox as f32, oy as f32)] = true;
                         }
                     }
@@ -741,7 +746,7 @@ mod tests {
                 .find(|&cap| fewest_sectors(preset, cap) == HORIZON_SECTORS);
             assert_eq!(smallest, Some(Settings::preset(preset, 1.0).r_max), "{preset:?}");
         }
-        assert_eq!(fewest_sectors(Preset::High, 7.0), 5);
-        assert_eq!(fewest_sectors(Preset::High, 6.0), 7);
+        assert_eq!([2.0, 3.0].map(|cap| fewest_sectors(Preset::Low, cap)), [4, 0]);
+        assert_eq!([6.0, 7.0].map(|cap| fewest_sectors(Preset::High, cap)), [7, 5]);
     }
 }
