@@ -359,7 +359,8 @@ impl ShaderVariant {
         crate::settings::finest_directions(self.finest_samples)
     }
 
-    /// Whether level 1 takes its inner band (`settings::inner_band`).
+    /// Whether level 1 takes its inner band (`settings::inner_band`), for the CPU reference.
+    #[cfg(feature = "harness")]
     pub fn inner_band(&self) -> bool {
         crate::settings::inner_band(self.estimator, self.finest_samples)
     }
