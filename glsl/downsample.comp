@@ -39,8 +39,8 @@ vec3 child_normal(ivec2 p, int k, vec4 normal_depth, uvec4 bits) {
 
 // Writes the chain texel p, and takes its depth into the workgroup's nearest. The rule needs
 // every child's depth but at most two children's normals, so the depths are sorted with the
-// children's indices and only the middle children's normals are read and decoded (one
-// texture read each at level 1, where gathering all four took three).
+// children's indices and only the middle children's normals are read and decoded (at level 1
+// with a normal image one texel fetch each, where gathering all four took three gathers).
 void downsample(ivec2 p) {
     // Level 1 gathers its four children's depths in one fetch: at the corner they share, the
     // gather returns texels 2p and 2p + 1 on each axis (the clamp-to-edge sampler repeats the

@@ -175,7 +175,8 @@ impl Rng {
 pub type NamedScene = (&'static str, Vec<Prim>, Vec3, Vec3);
 
 /// The synthetic scenes of the pass tests: a tilted plane, an inner corner, a step edge, a sphere
-/// on a plane and a height field of boxes with sky around it.
+/// on a plane, a height field of boxes with sky around it, a block under open sky and an inner
+/// corner seen from within one eye unit.
 pub fn named_scenes() -> Vec<NamedScene> {
     let floor = Prim::Plane { point: Vec3::ZERO, normal: Vec3::Y };
     let mut height_field = vec![floor];
@@ -221,6 +222,14 @@ pub fn named_scenes() -> Vec<NamedScene> {
             ],
             Vec3::new(0.0, 0.6, 4.0),
             Vec3::new(0.0, 1.6, 0.0),
+        ),
+        // Surfaces nearer than one eye unit: depth-dependent clamps (such as an engine normal's
+        // decode depth, never below 1) must not touch normals rebuilt from depth.
+        (
+            "inner corner within one unit",
+            vec![floor, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }],
+            Vec3::new(0.15, 0.5, 0.6),
+            Vec3::new(0.0, 0.1, 0.0),
         ),
     ]
 }
