@@ -42,12 +42,10 @@ vec3 child_normal(ivec2 p, int k, vec4 normal_depth, uvec4 bits) {
 // children's indices and only the middle children's normals are read and decoded (at level 1
 // with a normal image one texel fetch each, where gathering all four took three gathers).
 void downsample(ivec2 p) {
-    // Level 1 gathers its four children's depths in one fetch: at the corner they share, the
-    // gather returns texels 2p and 2p + 1 on each axis (the clamp-to-edge sampler repeats the
-    // last row and column, as child_texel does), in the order (0, 1), (1, 1), (1, 0), (0, 0).
+    // Level 1 gathers its four children's depths in one fetch, clamped as child_texel clamps.
     vec4 gathered;
     uvec4 normal_bits;
-    if (FIRST_LEVEL) gathered = textureGather(engine_depth, vec2(2 * p + 1) / vec2(pc.src_extent), 0).wzxy;
+    if (FIRST_LEVEL) gathered = engine_depth_block(p, ivec2(pc.src_extent));
     float z[4];
     int child[4];
     [[unroll]] for (int k = 0; k < 4; ++k) {

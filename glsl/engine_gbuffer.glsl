@@ -28,3 +28,20 @@ vec3 engine_normal_at(ivec2 q, float d, ivec2 extent) {
     }
     return engine_normal_decoded(texelFetch(engine_normal, clamp(q, ivec2(0), extent - 1), 0).xyz, q, d);
 }
+
+// The engine's texels 2b + (k & 1, k >> 1), k = 0 to 3, of the 2x2 block b, each clamped to
+// the image: one gather at the corner they share, reordered from the gather's (0, 1), (1, 1),
+// (1, 0), (0, 0) (the clamp-to-edge sampler repeats the last row and column, as a clamp
+// would). Raw depths, and the normals one component each.
+vec2 block_corner(ivec2 b, ivec2 extent) { return vec2(2 * b + 1) / vec2(extent); }
+
+vec4 engine_depth_block(ivec2 b, ivec2 extent) {
+    return textureGather(engine_depth, block_corner(b, extent), 0).wzxy;
+}
+
+void engine_normal_block(ivec2 b, ivec2 extent, out vec4 x, out vec4 y, out vec4 z) {
+    vec2 at = block_corner(b, extent);
+    x = textureGather(engine_normal, at, 0).wzxy;
+    y = textureGather(engine_normal, at, 1).wzxy;
+    z = textureGather(engine_normal, at, 2).wzxy;
+}

@@ -89,9 +89,8 @@ void write_block_pixel(ivec2 b, ivec2 corner, float d, vec3 n, CoarserBlock coar
 }
 
 // The 2x2 block of pixels 2b to 2b + 1. With a normal image their depths and normal
-// components are four gathers at the corner the four share (order (0, 1), (1, 1), (1, 0),
-// (0, 0); the clamp-to-edge sampler repeats the last row and column, whose copies lie outside
-// the image and are not written), as downsample.comp reads them.
+// components are four gathers (engine_depth_block, engine_normal_block; the clamped copies of
+// the last row and column lie outside the image and are not written).
 void write_block(ivec2 b, ivec2 extent) {
     if (any(greaterThanEqual(2 * b, extent))) return;
     CoarserBlock coarser_texels;
@@ -99,15 +98,12 @@ void write_block(ivec2 b, ivec2 extent) {
     float d[4];
     vec3 n[4];
     if (NORMAL_ENCODING != NORMAL_ENCODING_FROM_DEPTH) {
-        vec2 at = vec2(2 * b + 1) / vec2(extent);
-        vec4 gz = textureGather(engine_depth, at, 0);
-        vec4 gx = textureGather(engine_normal, at, 0);
-        vec4 gy = textureGather(engine_normal, at, 1);
-        vec4 gn = textureGather(engine_normal, at, 2);
+        vec4 depth = engine_depth_block(b, extent);
+        vec4 nx, ny, nz;
+        engine_normal_block(b, extent, nx, ny, nz);
         [[unroll]] for (int k = 0; k < 4; ++k) {
-            int g = k == 0 ? 3 : (k == 1 ? 2 : (k == 2 ? 0 : 1));
-            d[k] = eye_depth(gz[g]);
-            n[k] = d[k] != 0.0 ? engine_normal_decoded(vec3(gx[g], gy[g], gn[g]), 2 * b + ivec2(k & 1, k >> 1), d[k]) : vec3(0.0);
+            d[k] = eye_depth(depth[k]);
+            n[k] = d[k] != 0.0 ? engine_normal_decoded(vec3(nx[k], ny[k], nz[k]), 2 * b + ivec2(k & 1, k >> 1), d[k]) : vec3(0.0);
         }
     } else {
         [[unroll]] for (int k = 0; k < 4; ++k) {
