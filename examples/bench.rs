@@ -142,6 +142,8 @@ fn samples_per_pixel(
                     // glsl/level_ao.glsl bounds them: the horizon estimator's rows only
                     // within the disc, and none when its ring is empty unless the level takes
                     // its inner band. The whole walk takes the cap's pattern (the radius r_max).
+                    // Not counted: the checkerboard's origin, which the bounded walk visits
+                    // masked.
                     let whole = whole_grid_levels & 1 << level != 0;
                     let r = reference::projected_radius(fc, d, next.scale);
                     let horizon = settings.estimator == Estimator::Horizon;

@@ -66,10 +66,14 @@ const int HORIZON_SECTORS = 8;
 // one of the band's sectors per line and the rest from the band (finest_line_share;
 // docs/estimators.md, "The finest disc's share").
 const bool INNER_BAND = ESTIMATOR == ESTIMATOR_HORIZON && FINEST_DIRECTIONS < HORIZON_SECTORS;
-// r_max squared, rounded down (ShaderVariant::grid_radius2): the coarse grid's odd offsets o
+// r_max squared, rounded down (ShaderVariant::grid_radius2): the coarse grid's offsets o
 // lie within the cap where o . o (horizon: the disc) or max(o.x^2, o.y^2) (published: the
 // square) is at most this.
 layout(constant_id = 10) const int GRID_RADIUS2 = 25;
+// The coarse grid (ShaderVariant::checkerboard): false, the offsets whose coordinates are
+// both odd; true, also those whose coordinates are both even (the origin excluded), the
+// checkerboard of offsets whose coordinates sum to an even number, twice as dense.
+layout(constant_id = 12) const bool CHECKERBOARD = false;
 // Set by the pass, not the variant (src/passes/coarse_ao.rs): the coarse grid walked unrolled
 // over the cap's whole pattern rather than in loops bounded by each texel's radius (ao_grid).
 layout(constant_id = 11) const bool WHOLE_GRID = false;

@@ -40,7 +40,7 @@ vec3 level_normal(ivec2 q, float dq) { return engine_normal_at(q, dq, ivec2(pc.d
 #include "temporal.glsl"
 
 // The share of the finest disc that this pass's lines take (combine_finest). Each line replaces
-// one sector of level 1's inner band, which resolves as many sectors as it has offsets (the odd
+// one sector of level 1's inner band, which resolves as many sectors as it has offsets (the grid's
 // offsets within half the finest disc's radius, in level 1's texels), at most HORIZON_SECTORS:
 // so the lines take lines / sectors of the disc (none without finest samples), and all of it
 // where level 1 does not run or its band holds no offset.
@@ -51,9 +51,11 @@ float finest_line_share(float d) {
     if (FINEST_SAMPLES == 0) return 0.0;
     float inner = 0.5 * projected_radius(d, 1u);
     float offsets = 0.0;
-    [[unroll]] for (int oy = 1; oy <= INNER_MAX_OFFSET; oy += 2) {
-        [[unroll]] for (int ox = 1; ox <= INNER_MAX_OFFSET; ox += 2) {
-            offsets += float(ox * ox + oy * oy) <= inner * inner ? 4.0 : 0.0;
+    // One quadrant (ox > 0, oy >= 0), each offset standing for its four quarter turns.
+    [[unroll]] for (int oy = 0; oy <= INNER_MAX_OFFSET; oy++) {
+        [[unroll]] for (int ox = 1; ox <= INNER_MAX_OFFSET; ox++) {
+            bool counted = on_grid(ox, oy) && float(ox * ox + oy * oy) <= inner * inner;
+            offsets += counted ? 4.0 : 0.0;
         }
     }
     return offsets > 0.0 ? min(1.0, float(FINEST_DIRECTIONS) / min(offsets, float(HORIZON_SECTORS))) : 1.0;

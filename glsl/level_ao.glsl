@@ -166,15 +166,17 @@ vec2 level_result(float sum, float count, Horizon h, bool inner_band) {
     return count == 0.0 ? vec2(0.0) : vec2(sum / count, count);
 }
 
-// The largest odd offset not beyond `radius` texels (-1: none).
-int largest_odd_offset(float radius) {
+// The grid's offsets form one or two classes (CHECKERBOARD): both coordinates odd (odd = 1),
+// or both even (odd = 0; the origin is not an offset). The largest offset of a class not
+// beyond `radius` texels (odd: -1 for none; even: 0, the origin alone).
+int largest_offset(float radius, int odd) {
     int o = int(radius);
-    return o - (1 - (o & 1));
+    return o - ((o + odd) & 1);
 }
 
-// The first offset of an interleaved row or column: the grid's offsets -full, -full + 2, ...
-// are dealt out in turn to the two parities, and the walk starts at the first of this
-// `parity`'s that is not below -reach.
+// The first offset of an interleaved row or column of a class whose largest offset within the
+// cap is `full`: the offsets -full, -full + 2, ... are dealt out in turn to the two parities,
+// and the walk starts at the first of this `parity`'s that is not below -reach.
 int first_interleaved_offset(int full, int reach, int parity) {
     int o = -full + 2 * parity;
     return o + 4 * ((max(0, -reach - o) + 3) / 4);
@@ -184,34 +186,42 @@ int first_interleaved_offset(int full, int reach, int parity) {
 // ring beyond `inner` (ao_sample's `inside` and `ring`): published, the square of half-width r;
 // horizon, the disc of radius r, and none of it where the ring is empty (r <= inner: the finer
 // levels reach the whole radius, and the level adds 0) unless the level takes its inner band.
+// The origin is never sampled.
 vec2 grid_weights(int ox, int oy, float r, float inner, bool inner_band) {
-    if (ESTIMATOR == ESTIMATOR_PUBLISHED) return vec2(float(max(abs(ox), abs(oy))) > r ? 0.0 : 1.0, 1.0);
+    float offset = CHECKERBOARD && ox == 0 && oy == 0 ? 0.0 : 1.0;
+    if (ESTIMATOR == ESTIMATOR_PUBLISHED) return vec2(float(max(abs(ox), abs(oy))) > r ? 0.0 : offset, 1.0);
     float o2 = float(ox * ox + oy * oy);
-    return vec2((inner_band || r > inner) && o2 <= r * r ? 1.0 : 0.0, o2 > inner * inner ? 1.0 : 0.0);
+    return vec2((inner_band || r > inner) && o2 <= r * r ? offset : 0.0, o2 > inner * inner ? 1.0 : 0.0);
 }
 
-// The largest odd offset within the largest r_max (settings::MAX_R_MAX, 8; tests/interface.rs
+// The largest offset within the largest r_max (settings::MAX_R_MAX, 8; tests/interface.rs
 // checks the two agree): the whole walk's bound.
-const int GRID_MAX_OFFSET = 7;
-// The largest odd offset within MAX_R_MAX / 2, the largest inner radius.
-const int INNER_MAX_OFFSET = 3;
+const int GRID_MAX_OFFSET = 8;
+// The largest offset within MAX_R_MAX / 2, the largest inner radius.
+const int INNER_MAX_OFFSET = 4;
 
-// Whether grid offset (ox, oy) lies in the cap's pattern (GRID_RADIUS2), which no texel's
-// radius exceeds.
+// Whether (ox, oy) is an offset of the grid (CHECKERBOARD; twin: CoarseGrid::has).
+bool on_grid(int ox, int oy) {
+    bool odd = (ox & oy & 1) == 1, even = ((ox | oy) & 1) == 0 && (ox != 0 || oy != 0);
+    return odd || (CHECKERBOARD && even);
+}
+
+// Whether (ox, oy) is an offset of the grid within the cap's pattern (GRID_RADIUS2), which no
+// texel's radius exceeds.
 bool in_grid_pattern(int ox, int oy) {
     int o2 = ESTIMATOR == ESTIMATOR_PUBLISHED ? max(ox * ox, oy * oy) : ox * ox + oy * oy;
-    return o2 <= GRID_RADIUS2;
+    return on_grid(ox, oy) && o2 <= GRID_RADIUS2;
 }
 
-// AO of the pixel p (depth d, normal n) at a coarse level: the dense grid of odd offsets
-// (+-1, +-3, +-5, ...) within the projected radius (grid_weights), or with INTERLEAVE the
-// quarter of it that p's parity takes. WHOLE_GRID (not interleaved) walks the cap's whole
-// pattern unrolled, each offset beyond the texel's own radius masked out (the module picks it
-// at the levels where some texel reaches the cap, whose SIMD rows would walk the whole pattern
-// in loops anyway, at a loop's cost per offset); otherwise the loops are bounded by the
-// texel's radius. The two walks take the same samples, and the result
-// does not depend on their order. Returns level_result's two values (published: the count of
-// the whole pattern).
+// AO of the pixel p (depth d, normal n) at a coarse level: the grid's offsets (+-1, +-3, ...
+// on both axes, and with CHECKERBOARD 0, +-2, ... on both as well) within the projected radius
+// (grid_weights), or with INTERLEAVE the quarter of each class that p's parity takes.
+// WHOLE_GRID (not interleaved) walks the cap's whole pattern unrolled, each offset beyond the
+// texel's own radius masked out (the module picks it at the levels where some texel reaches
+// the cap, whose SIMD rows would walk the whole pattern in loops anyway, at a loop's cost per
+// offset); otherwise the loops are bounded by the texel's radius. The two walks take the same
+// samples, and the result does not depend on their order. Returns level_result's two values
+// (published: the count of the whole pattern).
 vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     if (d == 0.0) return vec2(0.0);
     vec4 ray = ray_coefficients(scale);
@@ -224,8 +234,8 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     float sum = 0.0, count = 0.0;
     Horizon h = horizon_start(n);
     if (WHOLE_GRID && !INTERLEAVE) {
-        [[unroll]] for (int oy = -GRID_MAX_OFFSET; oy <= GRID_MAX_OFFSET; oy += 2) {
-            [[unroll]] for (int ox = -GRID_MAX_OFFSET; ox <= GRID_MAX_OFFSET; ox += 2) {
+        [[unroll]] for (int oy = -GRID_MAX_OFFSET; oy <= GRID_MAX_OFFSET; oy++) {
+            [[unroll]] for (int ox = -GRID_MAX_OFFSET; ox <= GRID_MAX_OFFSET; ox++) {
                 if (!in_grid_pattern(ox, oy)) continue;
                 vec2 w = grid_weights(ox, oy, r, inner, inner_band);
                 ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
@@ -235,33 +245,36 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     }
     // The loops walk no offset the radius masks out; neighbouring texels have similar radii,
     // so SIMD rows stay nearly full. The horizon estimator walks none when its ring is empty
-    // and each row only as far as the disc (at r_max 5, 16 of the square's 36 offsets).
-    int reach = largest_odd_offset(min(frame.max_radius_pixels, r));
-    if (ESTIMATOR == ESTIMATOR_HORIZON && r <= inner && !inner_band) reach = -1;
-    int full = largest_odd_offset(frame.max_radius_pixels);
+    // and each row only as far as the disc (at r_max 5, 16 of the odd square's 36 offsets).
+    bool empty = ESTIMATOR == ESTIMATOR_HORIZON && r <= inner && !inner_band;
     ivec2 parity = (p ^ ivec2(frame.grid_phase, frame.grid_phase >> 1)) & 1;
-    int first_y = INTERLEAVE ? first_interleaved_offset(full, reach, parity.y) : -reach;
     int step = INTERLEAVE ? 4 : 2;
-    for (int oy = first_y; oy <= reach; oy += step) {
-        // The disc's half-width in this row, a little generous: grid_weights is the exact test.
-        int row_reach = ESTIMATOR == ESTIMATOR_HORIZON
-            ? min(reach, largest_odd_offset(sqrt(max(0.0, r * r - float(oy * oy))) + 1e-3))
-            : reach;
-        int first_x = INTERLEAVE ? first_interleaved_offset(full, row_reach, parity.x) : -row_reach;
-        for (int ox = first_x; ox <= row_reach; ox += step) {
-            vec2 w = grid_weights(ox, oy, r, inner, inner_band);
-            ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
+    for (int odd = 1; odd >= (CHECKERBOARD ? 0 : 1); odd--) {
+        int reach = empty ? -1 : largest_offset(min(frame.max_radius_pixels, r), odd);
+        int full = largest_offset(frame.max_radius_pixels, odd);
+        int first_y = INTERLEAVE ? first_interleaved_offset(full, reach, parity.y) : -reach;
+        for (int oy = first_y; oy <= reach; oy += step) {
+            // The disc's half-width in this row, a little generous: grid_weights is the exact
+            // test.
+            int row_reach = ESTIMATOR == ESTIMATOR_HORIZON
+                ? min(reach, largest_offset(sqrt(max(0.0, r * r - float(oy * oy))) + 1e-3, odd))
+                : reach;
+            int first_x = INTERLEAVE ? first_interleaved_offset(full, row_reach, parity.x) : -row_reach;
+            for (int ox = first_x; ox <= row_reach; ox += step) {
+                vec2 w = grid_weights(ox, oy, r, inner, inner_band);
+                ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
+            }
         }
     }
     // Interleaved, level 1 walks its inner disc whole: a quarter of it would leave its inner
     // horizons and band 1 of r_max 5's 4 inner offsets, 3 of r_max 8's 12, for 8 sectors. The
     // offsets of this texel's quarter are walked twice, which changes nothing: every horizon
     // accumulator is a max (and the horizon estimator returns no count).
-    // Unrolled over the odd offsets within r_max / 2, the largest inner radius.
+    // Unrolled over the grid's offsets within r_max / 2, the largest inner radius.
     if (INTERLEAVE && ESTIMATOR == ESTIMATOR_HORIZON && scale == 2u) {
-        [[unroll]] for (int oy = -INNER_MAX_OFFSET; oy <= INNER_MAX_OFFSET; oy += 2) {
-            [[unroll]] for (int ox = -INNER_MAX_OFFSET; ox <= INNER_MAX_OFFSET; ox += 2) {
-                if (4 * (ox * ox + oy * oy) > GRID_RADIUS2) continue;
+        [[unroll]] for (int oy = -INNER_MAX_OFFSET; oy <= INNER_MAX_OFFSET; oy++) {
+            [[unroll]] for (int ox = -INNER_MAX_OFFSET; ox <= INNER_MAX_OFFSET; ox++) {
+                if (!in_grid_pattern(ox, oy) || 4 * (ox * ox + oy * oy) > GRID_RADIUS2) continue;
                 vec2 w = grid_weights(ox, oy, r, inner, true);
                 ao_sample(p + ivec2(ox, oy), w.x * (1.0 - w.y), 0.0, extent, ray, pos, n, sum, count, h);
             }

@@ -118,7 +118,8 @@ pub use gpu::ImageAccess;
 pub use mssao::DebugImages;
 pub use mssao::{Config, DeviceContext, Mssao, Output, PassTiming, DEPTH_FORMATS, NORMAL_FORMATS, OUTPUT_FORMAT};
 pub use settings::{
-    DepthConvention, Estimator, HistoryTaps, LevelChoice, Levels, NormalSpace, OutputValue, Preset, Settings,
+    CoarseGrid, DepthConvention, Estimator, HistoryTaps, LevelChoice, Levels, NormalSpace, OutputValue, Preset,
+    Settings,
 };
 
 /// SPIR-V of every shader under `glsl/`, compiled by `build.rs`.

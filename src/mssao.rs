@@ -398,7 +398,7 @@ impl Mssao {
     /// (`settings::first_sample_radius`).
     fn first_sample_radius(&self, level: usize) -> f32 {
         let s = &self.config.settings;
-        first_sample_radius(s.estimator, s.r_max, s.finest_samples, level)
+        first_sample_radius(s.estimator, s.grid, s.r_max, s.finest_samples, level)
     }
 
     /// The coarse levels (bit i: level i) whose grid is walked whole, unrolled over the cap's

@@ -68,28 +68,34 @@ pub(crate) fn inner_band(estimator: Estimator, finest_samples: u32) -> bool {
     estimator == Estimator::Horizon && finest_directions(finest_samples) < HORIZON_SECTORS
 }
 
-/// o . o of the coarse grid's odd offsets o in one quadrant (both coordinates 1, 3, .. up to
-/// the largest cap's), each standing for its four mirror images.
-pub(crate) fn odd_offsets_squared() -> impl Iterator<Item = i32> {
-    let odd = || (1..=MAX_R_MAX as i32 - 1).step_by(2);
-    odd().flat_map(move |x| odd().map(move |y| x * x + y * y))
+/// o . o of the coarse grid's offsets o in one quadrant (x > 0, y >= 0, up to the largest
+/// cap), each standing for its four quarter turns.
+pub(crate) fn grid_offsets_squared(grid: CoarseGrid) -> impl Iterator<Item = i32> {
+    let most = MAX_R_MAX as i32;
+    (0..=most).flat_map(move |y| (1..=most).map(move |x| [x, y])).filter(move |&o| grid.has(o)).map(|[x, y]| x * x + y * y)
 }
 
 /// The smallest projected radius, in texels of coarse level `level`, at which the level adds
-/// to a texel's AO (below it the level adds exactly nothing). The grid's offsets are odd.
-/// Published: every offset within the square counts, so from the diagonal (1, 1), a radius
-/// of 1. Horizon: a level adds only its ring, the offsets beyond its finer level's disc, and
-/// that disc takes the texel's whole radius unless the finer level is capped at `r_max`, half
-/// of it in this level's texels; so the ring's nearest offset is the nearest beyond `r_max` / 2
-/// (sqrt(10) at `r_max` 4 and 5, sqrt(18) at 8), or at level 1 with its inner band
+/// to a texel's AO (below it the level adds exactly nothing). Published: every offset within
+/// the square counts, so from the diagonal (1, 1), a radius of 1. Horizon: a level adds only
+/// its ring, the offsets beyond its finer level's disc, and that disc takes the texel's whole
+/// radius unless the finer level is capped at `r_max`, half of it in this level's texels; so
+/// the ring's nearest offset is the nearest beyond `r_max` / 2 (odd grid: sqrt(10) at `r_max` 4
+/// and 5, sqrt(18) at 8; checkerboard: sqrt(8) at 4 and 5, sqrt(18) at 8), or at level 1 with its inner band
 /// (`inner_band`: fewer than 8 finest lines, none included), which starts at the receiver,
 /// sqrt(2).
-pub(crate) fn first_sample_radius(estimator: Estimator, r_max: f32, finest_samples: u32, level: usize) -> f32 {
+pub(crate) fn first_sample_radius(
+    estimator: Estimator,
+    grid: CoarseGrid,
+    r_max: f32,
+    finest_samples: u32,
+    level: usize,
+) -> f32 {
     if estimator == Estimator::Published {
         return 1.0;
     }
     let inner = if level == 1 && inner_band(estimator, finest_samples) { 0.0 } else { 0.5 * r_max };
-    let beyond = odd_offsets_squared().filter(|&o2| o2 as f32 > inner * inner);
+    let beyond = grid_offsets_squared(grid).filter(|&o2| o2 as f32 > inner * inner);
     beyond.min().map_or(f32::INFINITY, |o2| (o2 as f32).sqrt())
 }
 
@@ -119,6 +125,30 @@ impl std::str::FromStr for Estimator {
     fn from_str(name: &str) -> crate::Result<Self> {
         let table = [("published", Estimator::Published), ("horizon", Estimator::Horizon)];
         parse_named("estimator", name, &table, "published or horizon")
+    }
+}
+
+/// Which offsets the coarse levels sample, in texels of the level (each within the texel's
+/// projected radius, capped at `r_max`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum CoarseGrid {
+    /// The paper's: both coordinates odd, (+-1, +-1), (+-1, +-3), ..., 12 offsets within
+    /// `r_max` 4.
+    Odd,
+    /// Both coordinates odd or both even, the origin excluded: the checkerboard of offsets
+    /// whose coordinates sum to an even number, (+-1, +-1), (+-2, 0), (0, +-2), (+-2, +-2), ...,
+    /// 24 offsets within `r_max` 4. Twice the odd grid's samples at the same cap; each level's
+    /// octants see twice as many of its occluders.
+    Checkerboard,
+}
+
+impl CoarseGrid {
+    /// Whether `o` is one of its offsets.
+    pub(crate) fn has(self, [x, y]: [i32; 2]) -> bool {
+        let odd = x & y & 1 == 1;
+        let even = (x | y) & 1 == 0 && [x, y] != [0, 0];
+        odd || (self == CoarseGrid::Checkerboard && even)
     }
 }
 
@@ -196,10 +226,12 @@ pub struct Settings {
     /// level 1: refused with [`Levels::Fixed`]`(1)`, and where the image allows no coarse level
     /// (1x1) the output is unoccluded.
     pub finest_samples: u32,
+    /// The coarse levels' offsets (published: [`CoarseGrid::Odd`]).
+    pub grid: CoarseGrid,
     /// 3x3 bilateral blur of each coarse level's AO.
     pub blur: bool,
     /// Interleaved sampling at the coarse levels: each texel of a 2x2 block takes a different
-    /// quarter of the grid (every second odd offset on each axis, by the texel's parity), and the
+    /// quarter of the grid (every second offset of each class, odd or even, on each axis, by the texel's parity), and the
     /// 3x3 blur, whose 1-2-1 weights give the four parities equal shares, reassembles the whole
     /// pattern. A quarter of the coarse samples; needs `blur`. With [`Estimator::Horizon`] the
     /// result is biased low (each texel's octant horizons over its quarter are lower than over
@@ -234,6 +266,7 @@ impl Default for Settings {
             r_max: 5.0,
             depth_threshold: 1.0,
             finest_samples: 16,
+            grid: CoarseGrid::Odd,
             depth_exponent: 16.0,
             depth_difference_scale: 0.2,
             normal_exponent: 8.0,
@@ -332,13 +365,13 @@ fn parse_named<T: Copy>(
 impl Settings {
     /// The settings of a preset for a scene whose radius of influence is `radius` units.
     pub fn preset(preset: Preset, radius: f32) -> Self {
-        let (levels, r_max, finest_samples, interleave, estimator) = match preset {
-            Preset::Low => (Levels::AsNeeded, 4.0, 0, false, Estimator::Horizon),
-            Preset::Medium => (Levels::AsNeeded, 5.0, 0, false, Estimator::Horizon),
-            Preset::High => (Levels::AsNeeded, 8.0, 16, true, Estimator::Horizon),
-            Preset::Ultra => (Levels::AsNeeded, 8.0, 128, true, Estimator::Horizon),
+        let (levels, r_max, grid, finest_samples, interleave, estimator) = match preset {
+            Preset::Low => (Levels::AsNeeded, 4.0, CoarseGrid::Odd, 0, false, Estimator::Horizon),
+            Preset::Medium => (Levels::AsNeeded, 5.0, CoarseGrid::Odd, 0, false, Estimator::Horizon),
+            Preset::High => (Levels::AsNeeded, 8.0, CoarseGrid::Odd, 16, true, Estimator::Horizon),
+            Preset::Ultra => (Levels::AsNeeded, 8.0, CoarseGrid::Odd, 128, true, Estimator::Horizon),
         };
-        Self { levels, r_max, finest_samples, interleave, estimator, radius, ..Self::default() }
+        Self { levels, r_max, grid, finest_samples, interleave, estimator, radius, ..Self::default() }
     }
 
     /// Checks every field against its documented range.
@@ -468,19 +501,27 @@ mod tests {
     use super::*;
 
     /// The radii from the grids' geometry, by hand: the published square holds (1, 1) from 1;
-    /// a horizon ring beyond r_max / 2 = 2 or 2.5 starts at (1, 3), beyond 4 at (3, 3); level 1
-    /// with no finest disc, or with its inner band (fewer than 8 finest lines), starts at
-    /// (1, 1).
+    /// a horizon ring beyond r_max / 2 = 2 or 2.5 starts at (1, 3) on the odd grid and at
+    /// (2, 2) on the checkerboard, beyond 4 at (3, 3) on both; level 1 with no finest disc,
+    /// or with its inner band (fewer than 8 finest lines), starts at (1, 1).
     #[test]
-    fn a_level_adds_from_the_nearest_odd_offset_of_its_ring() {
-        let horizon = |r_max, finest, level| first_sample_radius(Estimator::Horizon, r_max, finest, level);
+    fn a_level_adds_from_the_nearest_offset_of_its_ring() {
+        let radius = first_sample_radius;
+        let horizon = |r_max, finest, level| radius(Estimator::Horizon, CoarseGrid::Odd, r_max, finest, level);
+        let checkerboard = |r_max, finest, level| radius(Estimator::Horizon, CoarseGrid::Checkerboard, r_max, finest, level);
         for (r_max, finest, level) in [(5.0, 0, 1), (5.0, 0, 3), (8.0, 16, 1)] {
-            assert_eq!(first_sample_radius(Estimator::Published, r_max, finest, level), 1.0);
+            for grid in [CoarseGrid::Odd, CoarseGrid::Checkerboard] {
+                assert_eq!(radius(Estimator::Published, grid, r_max, finest, level), 1.0);
+            }
         }
         assert_eq!(horizon(4.0, 0, 1), 2f32.sqrt());
         assert_eq!(horizon(5.0, 0, 1), 2f32.sqrt());
         assert_eq!(horizon(4.0, 0, 2), 10f32.sqrt());
         assert_eq!(horizon(5.0, 0, 4), 10f32.sqrt());
+        assert_eq!(checkerboard(4.0, 0, 1), 2f32.sqrt());
+        assert_eq!(checkerboard(4.0, 0, 2), 8f32.sqrt());
+        assert_eq!(checkerboard(5.0, 0, 2), 8f32.sqrt());
+        assert_eq!(checkerboard(8.0, 128, 1), 18f32.sqrt());
         // 16 samples are 4 lines, 32 are 8.
         assert_eq!(horizon(5.0, 16, 1), 2f32.sqrt());
         assert_eq!(horizon(8.0, 16, 1), 2f32.sqrt());
@@ -490,5 +531,7 @@ mod tests {
         assert_eq!(horizon(8.0, 128, 5), 18f32.sqrt());
         // r_max 3: the ring beyond 1.5 starts at (1, 3), beyond the cap: the level never adds.
         assert!(horizon(3.0, 0, 2) > 3.0);
+        // The checkerboard's ring beyond 1.5 starts at (2, 0), within the cap.
+        assert_eq!(checkerboard(3.0, 0, 2), 2.0);
     }
 }

@@ -180,7 +180,7 @@ fn named_glsl_values_match_the_rust_enums() {
     assert!(!encodings.is_empty());
 }
 
-/// The whole-grid walk's unrolled bound is the largest odd offset the largest `r_max` allows,
+/// The whole-grid walk's unrolled bound is the largest offset the largest `r_max` allows,
 /// and the inner disc's walk's the largest within half of it (the largest inner radius), so
 /// that raising the validated range cannot silently drop offsets.
 #[test]
@@ -191,10 +191,10 @@ fn the_whole_grid_walk_covers_the_largest_cap() {
         let line = source.lines().find_map(|l| l.trim().strip_prefix(prefix.as_str()).map(str::to_owned));
         line.unwrap_or_else(|| panic!("{name} in glsl/level_ao.glsl")).trim_end_matches(';').parse().unwrap()
     };
-    let largest_odd = |r: f32| r as i32 - (1 - (r as i32 & 1));
+    // The checkerboard's offsets take every integer coordinate.
     let largest = mssao::settings::MAX_R_MAX;
-    assert_eq!(constant("GRID_MAX_OFFSET"), largest_odd(largest), "GRID_MAX_OFFSET against settings::MAX_R_MAX");
-    assert_eq!(constant("INNER_MAX_OFFSET"), largest_odd(largest / 2.0), "INNER_MAX_OFFSET against MAX_R_MAX / 2");
+    assert_eq!(constant("GRID_MAX_OFFSET"), largest as i32, "GRID_MAX_OFFSET against settings::MAX_R_MAX");
+    assert_eq!(constant("INNER_MAX_OFFSET"), (largest / 2.0) as i32, "INNER_MAX_OFFSET against MAX_R_MAX / 2");
     let mut s = mssao::Settings::default();
     s.r_max = mssao::settings::MAX_R_MAX + 0.5;
     assert!(s.validate().is_err(), "r_max beyond MAX_R_MAX must be refused");

@@ -9,7 +9,7 @@ use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, Prim};
 use mssao::harness::TestEngine;
 use mssao::reference::{self, history_ao, CpuFrame};
-use mssao::{Camera, Error, Estimator, HistoryTaps, Levels, Mssao, OutputValue, Preset, Settings};
+use mssao::{Camera, CoarseGrid, Error, Estimator, HistoryTaps, Levels, Mssao, OutputValue, Preset, Settings};
 
 fn occlusion_settings() -> Settings {
     let mut s = Settings::default();
@@ -508,26 +508,32 @@ fn the_horizon_presets_dispatch_the_levels_the_projected_radius_reaches_at_any_r
 /// elsewhere, and always bounded when interleaved (the CPU twin's choice); every level whole
 /// when nothing was measured. Both walks give the CPU reference's output and exactly each
 /// other's (the first frame walks every level whole, the second mixes the walks), for both
-/// estimators at `r_max` 5 and 8 (offsets up to 7) and for an interleaved grid.
+/// estimators at `r_max` 5 and 8 (offsets up to 7), for an interleaved grid, and on the
+/// checkerboard at `r_max` 4 and 8 (offsets up to 8), whole and interleaved.
 #[test]
 fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_walks_agree() {
     let (w, h) = (96, 64);
     let (mut engine, camera) = height_field_with_sky(w, h);
     let mut module = engine.module(occlusion_settings()).unwrap();
     let (mut walked_whole, mut walked_bounded) = (false, false);
+    let (odd, checkerboard) = (CoarseGrid::Odd, CoarseGrid::Checkerboard);
     let configurations = [
-        (Estimator::Horizon, false, 5.0),
-        (Estimator::Published, false, 5.0),
-        (Estimator::Horizon, false, 8.0),
-        (Estimator::Published, false, 8.0),
-        (Estimator::Horizon, true, 5.0),
+        (Estimator::Horizon, odd, false, 5.0),
+        (Estimator::Published, odd, false, 5.0),
+        (Estimator::Horizon, odd, false, 8.0),
+        (Estimator::Published, odd, false, 8.0),
+        (Estimator::Horizon, odd, true, 5.0),
+        (Estimator::Horizon, checkerboard, false, 4.0),
+        (Estimator::Published, checkerboard, false, 8.0),
+        (Estimator::Horizon, checkerboard, false, 8.0),
+        (Estimator::Horizon, checkerboard, true, 8.0),
     ];
-    for (estimator, interleave, r_max) in configurations {
+    for (estimator, grid, interleave, r_max) in configurations {
         for radius in [2.0, 0.3] {
             let mut s = Settings::preset(Preset::Medium, radius);
-            (s.estimator, s.interleave, s.r_max, s.temporal_weight, s.output) =
-                (estimator, interleave, r_max, None, OutputValue::Occlusion);
-            let case = format!("{estimator:?}, interleave {interleave}, r_max {r_max}, radius {radius}");
+            (s.estimator, s.grid, s.interleave, s.r_max, s.temporal_weight, s.output) =
+                (estimator, grid, interleave, r_max, None, OutputValue::Occlusion);
+            let case = format!("{estimator:?}, {grid:?}, interleave {interleave}, r_max {r_max}, radius {radius}");
             module.set_settings(s).unwrap();
             let levels = module.levels().count;
             let fc = engine.constants(&module, camera).unwrap();

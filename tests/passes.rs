@@ -8,7 +8,7 @@ use mssao::frame::FrameSequence;
 use mssao::harness::synthetic::{self as scene, named_scenes};
 use mssao::harness::TestEngine;
 use mssao::reference::{self, decode_normal, CpuFrame};
-use mssao::{OutputValue, Settings};
+use mssao::{CoarseGrid, OutputValue, Settings};
 
 const W: u32 = 77; // odd sizes: every level rounds up
 const H: u32 = 53;
@@ -148,6 +148,19 @@ fn interleaved_coarse_sampling_matches_the_cpu_reference_for_both_estimators() {
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, horizon);
 }
 
+/// The checkerboard grid's walk (its even offsets, the origin left out) against the CPU
+/// reference: both estimators, whole and interleaved, at `r_max` 8 (its largest offsets).
+#[test]
+fn the_checkerboard_grid_matches_the_cpu_reference() {
+    for estimator in [mssao::Estimator::Published, mssao::Estimator::Horizon] {
+        for interleave in [false, true] {
+            let mut s = settings();
+            (s.grid, s.r_max, s.estimator, s.interleave) = (CoarseGrid::Checkerboard, 8.0, estimator, interleave);
+            compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, s);
+        }
+    }
+}
+
 /// What the 3x3 blur reassembles: the four parities of a 2x2 block take disjoint quarters of
 /// the grid whose union is the whole grid, for every `r_max`.
 #[test]
@@ -188,6 +201,30 @@ fn the_interleaved_parities_partition_the_grid() {
         whole.sort();
         dealt.sort();
         assert_eq!(dealt, whole, "r_max {r_max}: the parities' offsets are not a partition of the grid");
+        // The checkerboard: every offset within r_max whose coordinates are both odd or both
+        // even, but the origin; its parities too partition it.
+        let checkerboard = |interleave: bool| {
+            let mut s = full;
+            (s.grid, s.interleave) = (CoarseGrid::Checkerboard, interleave);
+            scene::cpu_frame(&s, camera, W, H, false).unwrap()
+        };
+        let reach = r_max as i32;
+        let square = (-reach..=reach).flat_map(|y| (-reach..=reach).map(move |x| [x, y]));
+        let mut expected: Vec<[i32; 2]> = square.filter(|&[x, y]| (x - y) % 2 == 0 && [x, y] != [0, 0]).collect();
+        let mut whole = reference::grid_offsets(&checkerboard(false), [0, 0]);
+        let fc = checkerboard(true);
+        let quarters = [[0, 0], [1, 0], [0, 1], [1, 1]].map(|parity| reference::grid_offsets(&fc, parity));
+        let mut dealt = quarters.concat();
+        for quarter in &quarters {
+            // A quarter of each class, give or take a row and a column.
+            let quarter_of_whole = whole.len() as f32 / 4.0;
+            assert!((quarter.len() as f32 - quarter_of_whole).abs() <= 2.0 * per_axis as f32 + 2.0, "r_max {r_max}");
+        }
+        for offsets in [&mut expected, &mut whole, &mut dealt] {
+            offsets.sort();
+        }
+        assert_eq!(whole, expected, "r_max {r_max}: the whole checkerboard");
+        assert_eq!(dealt, expected, "r_max {r_max}: the checkerboard's parities' offsets are not a partition of it");
     }
 }
 

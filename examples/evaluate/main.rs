@@ -34,7 +34,7 @@ use mssao::harness::views::{self, ClipPlanes, View};
 use mssao::harness::{output, Harness, HarnessOptions};
 use mssao::reference::CpuFrame;
 use mssao::reference::{GBuffer, Precision};
-use mssao::{Camera, DeviceContext, Estimator, ImageAccess, Levels, Mssao, OutputValue, Preset, Settings};
+use mssao::{Camera, CoarseGrid, DeviceContext, Estimator, ImageAccess, Levels, Mssao, OutputValue, Preset, Settings};
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -399,6 +399,12 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         [(8.0, 0, true), (5.0, 32, false), (8.0, 32, false), (8.0, 32, true), (5.0, 128, false), (8.0, 128, false)]
     {
         out.push(as_needed(Estimator::Horizon, r_max, finest_samples, interleave));
+    }
+    // The checkerboard grid (Settings::grid) at Low's cap, by finest lines.
+    for finest_samples in [0, 16, 32, 64, 128] {
+        let (name, mut settings) = as_needed(Estimator::Horizon, 4.0, finest_samples, false);
+        settings.grid = CoarseGrid::Checkerboard;
+        out.push((format!("{name}, checkerboard"), settings));
     }
     // Low's and Medium's grids without the coarse levels' blur.
     for r_max in [4.0, 5.0] {

@@ -33,7 +33,13 @@ const WALK: Pass = Pass {
     block: Block::Texel,
     runs_at: RunsAt::CoarseLevels,
     bindings: BINDINGS,
-    specialization: &[Constant::FinestDirections, Constant::Estimator, Constant::Interleave, Constant::GridRadius2],
+    specialization: &[
+        Constant::FinestDirections,
+        Constant::Estimator,
+        Constant::Interleave,
+        Constant::GridRadius2,
+        Constant::Checkerboard,
+    ],
     pass_constants: &[],
     timing: "samples",
 };

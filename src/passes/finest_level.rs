@@ -33,6 +33,7 @@ pub static PASS: Pass = Pass {
         Constant::DepthPower,
         Constant::NormalPower,
         Constant::FinestDirections,
+        Constant::Checkerboard,
     ],
     pass_constants: &[],
     timing: "finest",

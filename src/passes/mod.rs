@@ -35,7 +35,7 @@ pub mod finest_level;
 
 use crate::error::Result;
 use crate::gpu::{ComputePipeline, ImageDescriptor};
-use crate::settings::{Estimator, Settings};
+use crate::settings::{CoarseGrid, Estimator, Settings};
 pub use coarse_ao::GridWalk;
 use ash::vk;
 use std::ops::Range;
@@ -267,6 +267,8 @@ pub enum Constant {
     FinestDirections = 9,
     /// `GRID_RADIUS2`: `r_max` squared, rounded down ([`ShaderVariant::grid_radius2`]).
     GridRadius2 = 10,
+    /// `CHECKERBOARD`: the coarse grid ([`ShaderVariant::grid`]) is the checkerboard.
+    Checkerboard = 12,
 }
 
 /// The specialisation constants a pass sets itself, where one shader makes two passes; the
@@ -295,6 +297,7 @@ impl Constant {
             Constant::Estimator => variant.estimator as u32,
             Constant::FinestDirections => variant.finest_directions(),
             Constant::GridRadius2 => variant.grid_radius2,
+            Constant::Checkerboard => u32::from(variant.grid == CoarseGrid::Checkerboard),
         }
     }
 }
@@ -344,6 +347,8 @@ pub struct ShaderVariant {
     /// within the cap where o . o (the horizon estimator's disc) or the larger of its squared
     /// coordinates (the published square) is at most this.
     pub grid_radius2: u32,
+    /// [`Settings::grid`].
+    pub grid: CoarseGrid,
 }
 
 /// Both bilateral exponents, when both are integers (validated to lie in [0, 64]).
@@ -383,6 +388,7 @@ impl ShaderVariant {
             temporal: settings.temporal_weight.is_some(),
             estimator: settings.estimator,
             grid_radius2: (settings.r_max * settings.r_max) as u32,
+            grid: settings.grid,
         }
     }
 }

@@ -242,11 +242,12 @@ pub fn grid_samples(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: V
     let mut taken = if fc.variant.interleave { 4.0 * acc[1] } else { acc[1] };
     // Interleaved, level 1 walks its inner disc whole: the offsets beyond the texel's quarter.
     if fc.variant.interleave && horizon(fc) && level.scale == 2 {
-        let reach = largest_odd_offset(inner);
-        let odd = || (-reach..=reach).step_by(2);
+        let reach = inner as i32;
+        let square = || -reach..=reach;
         let mut extra = [0.0; 2];
-        for [ox, oy] in odd().flat_map(|oy| odd().map(move |ox| [ox, oy])) {
-            if !offsets.contains(&[ox, oy]) && ((ox * ox + oy * oy) as f32) <= inner * inner {
+        for [ox, oy] in square().flat_map(|oy| square().map(move |ox| [ox, oy])) {
+            let inside = fc.variant.grid.has([ox, oy]) && ((ox * ox + oy * oy) as f32) <= inner * inner;
+            if inside && !offsets.contains(&[ox, oy]) {
                 samples.add([p[0] + ox, p[1] + oy], false, &mut extra, &mut h);
             }
         }
@@ -257,9 +258,10 @@ pub fn grid_samples(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: V
 }
 
 /// How many offsets level 1's inner walk on an interleaved grid visits per texel, unrolled in
-/// `ao_grid` (glsl/level_ao.glsl): every odd offset within `r_max` / 2, masked or not.
+/// `ao_grid` (glsl/level_ao.glsl): every offset of the grid within `r_max` / 2, masked or not.
 pub fn inner_walk_offsets(fc: &CpuFrame) -> usize {
-    4 * crate::settings::odd_offsets_squared().filter(|&o2| 4 * o2 <= fc.variant.grid_radius2 as i32).count()
+    let grid = crate::settings::grid_offsets_squared(fc.variant.grid);
+    4 * grid.filter(|&o2| 4 * o2 <= fc.variant.grid_radius2 as i32).count()
 }
 
 /// Where a coarse level's ring starts, in its texels: half the finer level's radius (at level
@@ -276,19 +278,26 @@ pub fn grid_parity(fc: &CpuFrame, p: [i32; 2]) -> [i32; 2] {
 }
 
 /// The grid offsets a coarse texel of `parity` (see [`grid_parity`]) samples before
-/// its radius masks them: every odd offset within `r_max`, or with interleaving the quarter its
-/// parity takes (the grid's offsets from -full dealt out in turn to the two parities, per axis).
+/// its radius masks them: every offset of the grid within `r_max`, or with interleaving the
+/// quarter its parity takes. The grid is one or two classes of offsets, both coordinates odd
+/// and (checkerboard) both even; within a class, per axis, the offsets from -full (the class's
+/// largest within `r_max`) are dealt out in turn to the two parities.
 pub fn grid_offsets(fc: &CpuFrame, parity: [i32; 2]) -> Vec<[i32; 2]> {
-    let full = largest_odd_offset(fc.constants.max_radius_pixels);
-    let taken = |o: i32, parity: i32| !fc.variant.interleave || ((o + full) / 2).rem_euclid(2) == parity;
-    let axis = |parity| (-full..=full).step_by(2).filter(move |&o| taken(o, parity));
-    axis(parity[1]).flat_map(|oy| axis(parity[0]).map(move |ox| [ox, oy])).collect()
+    let mut offsets = Vec::new();
+    for odd in [1, 0] {
+        let full = largest_offset(fc.constants.max_radius_pixels, odd);
+        let taken = |o: i32, parity: i32| !fc.variant.interleave || ((o + full) / 2).rem_euclid(2) == parity;
+        let axis = |parity| (-full..=full).step_by(2).filter(move |&o| taken(o, parity));
+        let class = axis(parity[1]).flat_map(|oy| axis(parity[0]).map(move |ox| [ox, oy]));
+        offsets.extend(class.filter(|&o| fc.variant.grid.has(o)));
+    }
+    offsets
 }
 
-/// The largest odd offset not beyond `radius` texels (-1: none).
-fn largest_odd_offset(radius: f32) -> i32 {
+/// The largest offset not beyond `radius` texels whose parity is `odd` (odd: -1 for none).
+fn largest_offset(radius: f32, odd: i32) -> i32 {
     let o = radius as i32;
-    o - (1 - (o & 1))
+    o - ((o + odd) & 1)
 }
 
 /// The share of the finest disc that the finest lines take at eye depth `d` (twin of
@@ -303,7 +312,8 @@ pub fn finest_line_share(fc: &CpuFrame, d: f32, coarse: bool) -> f32 {
         return 0.0;
     }
     let inner = 0.5 * projected_radius(fc, d, 1);
-    let offsets = 4 * crate::settings::odd_offsets_squared().filter(|&o2| o2 as f32 <= inner * inner).count();
+    let grid = crate::settings::grid_offsets_squared(fc.variant.grid);
+    let offsets = 4 * grid.filter(|&o2| o2 as f32 <= inner * inner).count();
     if offsets > 0 {
         (fc.variant.finest_directions() as f32 / offsets.min(HORIZON_SECTORS) as f32).min(1.0)
     } else {
@@ -462,10 +472,10 @@ mod tests {
     /// radius a hundredth below it, and a hundredth above it some AO (published: samples in its
     /// average; horizon: in either of its values); both estimators, level 1 without finest
     /// samples, with its inner band (4 lines) and without (16 lines), level 2, `r_max` 4, 5
-    /// and 8.
+    /// and 8, both grids.
     #[test]
     fn a_level_adds_nothing_below_its_first_sample_radius_and_something_above_it() {
-        use crate::settings::{first_sample_radius, Estimator};
+        use crate::settings::{first_sample_radius, CoarseGrid, Estimator};
         let (size, depth) = (17u32, 10.0f32);
         let centre = [8i32, 8];
         for (estimator, finest_samples, level) in [
@@ -475,16 +485,19 @@ mod tests {
             (Estimator::Horizon, 128, 1),
             (Estimator::Horizon, 0, 2),
         ] {
-            for r_max in [4.0f32, 5.0, 8.0] {
-                let first = first_sample_radius(estimator, r_max, finest_samples, level);
+            for (r_max, grid) in
+                [4.0f32, 5.0, 8.0].into_iter().flat_map(|r| [(r, CoarseGrid::Odd), (r, CoarseGrid::Checkerboard)])
+            {
+                let first = first_sample_radius(estimator, grid, r_max, finest_samples, level);
                 let scale = 1u32 << level;
                 for (factor, adds) in [(0.99f32, false), (1.01, true)] {
-                    let label = format!("{estimator:?}, {finest_samples} finest samples, level {level}, r_max {r_max}, radius {factor} x {first}");
+                    let label = format!("{estimator:?}, {grid:?}, {finest_samples} finest samples, level {level}, r_max {r_max}, radius {factor} x {first}");
                     // The d_max at which the radius at the receiver's depth is factor x first.
                     let at_unit_radius = frame_with_radius(1.0).constants.projected_radius(depth, scale);
                     let radius = factor * first / at_unit_radius;
                     let s = settings_with(|s| {
-                        (s.radius, s.r_max, s.estimator, s.finest_samples) = (radius, r_max, estimator, finest_samples);
+                        (s.radius, s.r_max, s.grid, s.estimator, s.finest_samples) =
+                            (radius, r_max, grid, estimator, finest_samples);
                     });
                     let camera =
                         Camera { view: Mat4::IDENTITY, projection: Mat4::perspective_rh(1.0, 1.0, 0.1, 100.0) };

@@ -266,7 +266,7 @@ pub fn listed_tile_mask(fc: &CpuFrame, l: usize, level: &ChainLevel) -> Vec<bool
 /// The radius from which coarse level `l` adds to a texel's AO (`settings::first_sample_radius`).
 fn first_sample_radius(fc: &CpuFrame, l: usize) -> f32 {
     let v = &fc.variant;
-    crate::settings::first_sample_radius(v.estimator, fc.constants.max_radius_pixels, v.finest_samples, l)
+    crate::settings::first_sample_radius(v.estimator, v.grid, fc.constants.max_radius_pixels, v.finest_samples, l)
 }
 
 fn nearest_depth(level: &ChainLevel) -> Option<f32> {
