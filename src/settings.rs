@@ -295,40 +295,39 @@ impl Default for Settings {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Preset {
-    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 4, not interleaved, the
-    /// horizon estimator, no finest samples (the full-resolution level only upsamples; level 1's
-    /// inner band takes the finest disc): 0.065 / 0.124 / 0.061 (0.071 / 0.128 / 0.066), more
-    /// accurate than Blizzard with 8 samples (0.079 / 0.137 / 0.073) in 0.52-0.72x its time
-    /// (0.57-0.85x at 512x512 in three of four runs; docs/evaluation.md). `r_max` 4 is the
-    /// smallest integer cap whose ring at the capped levels (beyond half the finer level's
-    /// radius, 2 texels) gives each of the 8 sectors a sample: 8 of its 12 offsets, one per
-    /// sector; at 2 the ring's four diagonals reach 4 sectors, at 3 the ring is empty.
+    /// The levels the radius reaches ([`Levels::AsNeeded`]), `r_max` 4, the odd grid, not
+    /// interleaved, the horizon estimator, no finest samples (the full-resolution level only
+    /// upsamples; level 1's inner band takes the finest disc): 0.065 / 0.124 / 0.061 (0.071 /
+    /// 0.128 / 0.066), more accurate than Blizzard with 8 samples (0.079 / 0.137 / 0.073) in
+    /// 0.52-0.72x its time (at 512x512 at most 0.8x in five of seven runs; docs/evaluation.md).
+    /// `r_max` 4 is the smallest integer cap whose ring at the capped levels (beyond half the
+    /// finer level's radius, 2 texels) gives each of the 8 sectors a sample: 8 of its 12
+    /// offsets, one per sector; at 2 the ring's four diagonals reach 4 sectors, at 3 the ring
+    /// is empty.
     Low,
-    /// Low with `r_max` 5: 16 offsets, 12 of them in the capped levels' ring: 0.062 / 0.122 /
-    /// 0.059 (0.070 / 0.124 / 0.063), at 0.61-0.68x Blizzard 8's time (0.61-0.88x at
-    /// 512x512 in two of three runs). In both each texel's octants take its whole disc, where an
-    /// interleaved quarter leaves most octants one sample or none (the horizon estimator's
-    /// interleaving bias; with `interleave` Medium's settings give 0.070 / 0.138 / 0.067). 2 or
-    /// 4 finest samples (2 lines, each replacing one of the 4 sectors of level 1's inner band)
-    /// measured less accurate on all three scenes at 1024x1024. Geometry one to three texels
-    /// wide reaches them only through level 1: on the evaluation's thin railings Medium
-    /// over-occludes more than the published estimator with 4 finest samples, Medium until
-    /// 2026-12-19 (docs/evaluation.md, "Thin geometry").
+    /// Low on the checkerboard grid ([`CoarseGrid::Checkerboard`]): 24 offsets within the cap,
+    /// 16 of them in the capped levels' ring, twice Low's coarse samples: 0.058 / 0.115 / 0.053
+    /// (0.067 / 0.119 / 0.060). A sector's horizon is the max over its samples, and over the
+    /// odd grid's one to three it misses the highest: Low's rings are biased low, Medium's
+    /// less (docs/estimators.md, "The grid's density"). `r_max` 4 follows from the same rule as
+    /// Low's (at 2 and 3 the checkerboard's ring reaches 6 sectors).
     Medium,
-    /// The levels the radius reaches, `r_max` 8, interleaved, the horizon estimator with 16
-    /// finest samples (4 lines of 4 steps, half the finest disc where level 1's inner band holds
-    /// 8 sectors, the band the other half): 0.062 / 0.109 / 0.053 (0.068 / 0.114 / 0.057). Its
-    /// levels add their own rings, so a level the radius does not reach adds nothing and one it
-    /// does is never left out, at any resolution or radius. The grid's choice and the finest
-    /// lines: docs/estimators.md. `r_max` 8 is the smallest integer cap at which every texel's
-    /// interleaved quarter of the capped levels' ring (beyond 4 texels) gives each of the 8
-    /// sectors a sample: 10 of the ring's 40 offsets per texel; at 7 a texel's quarter reaches 5
-    /// sectors, at 6 seven.
+    /// Medium with 16 finest samples (4 lines of 4 steps, half the finest disc where level 1's
+    /// inner band holds 8 sectors, the band the other half): 0.057 / 0.114 / 0.051 (0.062 /
+    /// 0.115 / 0.053). Its levels add their own rings, so a level the radius does not reach adds
+    /// nothing and one it does is never left out, at any resolution or radius. 32 or 64 samples
+    /// (8 lines, the whole disc, no band) measured less accurate than 16 on all three scenes at
+    /// 1024x1024 (docs/estimators.md).
     High,
-    /// High with 128 finest samples (16 lines of 8 steps, the whole finest disc): 0.059 / 0.109
-    /// / 0.049 (0.061 / 0.111 / 0.049), below every peer configuration of the evaluation on the
-    /// three scenes (HBAO with 16 directions of 8 steps: 0.064 / 0.116 / 0.086) in 0.54-0.81x its
-    /// time. Along its lines more samples only refine the integral.
+    /// `r_max` 8, the checkerboard interleaved (each texel of a 2x2 block takes a quarter of it
+    /// and the blur reassembles the four), 128 finest samples (16 lines of 8 steps, the whole
+    /// finest disc): 0.057 / 0.108 / 0.049 (0.060 / 0.108 / 0.048), below every peer
+    /// configuration of the evaluation on the three scenes (HBAO with 16 directions of 8 steps:
+    /// 0.064 / 0.116 / 0.086) in 0.7-0.8x its time. `r_max` 8 is the smallest integer cap at
+    /// which every texel's quarter of the capped levels' ring (beyond 4 texels) gives each of the
+    /// 8 sectors a sample (at 6 and 7 a quarter reaches 7); the larger cap's reach is what
+    /// Crytek's large occluders need (on the whole checkerboard at `r_max` 4 with the same lines:
+    /// 0.057 / 0.113 / 0.050). Along its lines more samples only refine the integral.
     Ultra,
 }
 
@@ -367,9 +366,9 @@ impl Settings {
     pub fn preset(preset: Preset, radius: f32) -> Self {
         let (levels, r_max, grid, finest_samples, interleave, estimator) = match preset {
             Preset::Low => (Levels::AsNeeded, 4.0, CoarseGrid::Odd, 0, false, Estimator::Horizon),
-            Preset::Medium => (Levels::AsNeeded, 5.0, CoarseGrid::Odd, 0, false, Estimator::Horizon),
-            Preset::High => (Levels::AsNeeded, 8.0, CoarseGrid::Odd, 16, true, Estimator::Horizon),
-            Preset::Ultra => (Levels::AsNeeded, 8.0, CoarseGrid::Odd, 128, true, Estimator::Horizon),
+            Preset::Medium => (Levels::AsNeeded, 4.0, CoarseGrid::Checkerboard, 0, false, Estimator::Horizon),
+            Preset::High => (Levels::AsNeeded, 4.0, CoarseGrid::Checkerboard, 16, false, Estimator::Horizon),
+            Preset::Ultra => (Levels::AsNeeded, 8.0, CoarseGrid::Checkerboard, 128, true, Estimator::Horizon),
         };
         Self { levels, r_max, grid, finest_samples, interleave, estimator, radius, ..Self::default() }
     }

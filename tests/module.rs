@@ -422,11 +422,12 @@ fn the_samples_pass_runs_on_the_tiles_whose_texels_reach_a_sample() {
     let (w, h) = (96, 64);
     let (mut engine, camera) = height_field_with_sky(w, h);
     let mut module = engine.module(occlusion_settings()).unwrap();
-    // High's levels add from its finest disc's edge outward: a larger radius reaches them. It
-    // runs first, so that the raw AO image holds its values where the others skip tiles; the
-    // frames alternate between the two slots.
+    // Ultra's levels add from its finest disc's edge outward (interleaved `r_max` 8 with 16
+    // lines: from sqrt(18) at every level): a larger radius reaches them. It runs first, so
+    // that the raw AO image holds its values where the others skip tiles; the frames alternate
+    // between the two slots.
     let configurations = [
-        ("High", at_radius(Settings::preset(Preset::High, 2.0), 2.0)),
+        ("Ultra", at_radius(Settings::preset(Preset::Ultra, 2.0), 2.0)),
         ("published", at_radius(occlusion_settings(), 0.3)),
         ("Low", at_radius(Settings::preset(Preset::Low, 0.3), 0.3)),
     ];

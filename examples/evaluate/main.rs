@@ -400,9 +400,21 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     {
         out.push(as_needed(Estimator::Horizon, r_max, finest_samples, interleave));
     }
-    // The checkerboard grid (Settings::grid) at Low's cap, by finest lines.
-    for finest_samples in [0, 16, 32, 64, 128] {
-        let (name, mut settings) = as_needed(Estimator::Horizon, 4.0, finest_samples, false);
+    // The checkerboard grid (Settings::grid) at Low's cap by finest lines, and at High's
+    // earlier cap 8, whole and interleaved.
+    for (r_max, finest_samples, interleave) in [
+        (4.0, 0, false),
+        (4.0, 16, false),
+        (4.0, 32, false),
+        (4.0, 64, false),
+        (4.0, 128, false),
+        (8.0, 0, false),
+        (8.0, 16, false),
+        (8.0, 128, false),
+        (8.0, 16, true),
+        (8.0, 128, true),
+    ] {
+        let (name, mut settings) = as_needed(Estimator::Horizon, r_max, finest_samples, interleave);
         settings.grid = CoarseGrid::Checkerboard;
         out.push((format!("{name}, checkerboard"), settings));
     }

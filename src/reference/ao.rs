@@ -717,17 +717,17 @@ mod tests {
         assert!(radius < 2.0 * 2f32.sqrt() && got == 1.0, "radius {radius}: share {got}");
     }
 
-    /// Low's, High's and Ultra's caps follow from the grid and the eight sectors: each is the
-    /// smallest integer cap at which a capped level's ring (the offsets within the level's
-    /// radius and beyond `ring_inner_radius`, both read from the twin where the radius reaches
-    /// the cap) gives every sector of a camera-facing receiver a sample, from the offsets each
-    /// texel takes itself. Low's whole grid at 4 (8 offsets, one per sector; at 2 the ring's
-    /// four diagonals reach 4 sectors, at 3 it is empty), High's and Ultra's interleaved quarter
-    /// at 8 (10 of the ring's 40 offsets per parity; at 6 and 7 each parity sees 7 and 5
-    /// sectors, so the blur would average horizons some texels never saw). Medium's 5 follows
-    /// another rule (Low's grid with more ring offsets) and is not checked here.
+    /// Every preset's cap follows from its grid and the eight sectors: each is the smallest
+    /// integer cap at which a capped level's ring (the offsets within the level's radius and
+    /// beyond `ring_inner_radius`, both read from the twin where the radius reaches the cap)
+    /// gives every sector of a camera-facing receiver a sample, from the offsets each texel
+    /// takes itself. Low's odd grid at 4 (8 offsets, one per sector; at 2 the ring's four
+    /// diagonals reach 4 sectors, at 3 it is empty); Medium's and High's checkerboard at 4 (16
+    /// offsets; at 2 and 3 its axial offsets and diagonals reach 6); Ultra's interleaved
+    /// checkerboard at 8 (each parity's quarter; at 6 and 7 a parity sees 7, so the blur would
+    /// average horizons some texels never saw).
     #[test]
-    fn low_high_and_ultra_caps_are_the_smallest_whose_ring_gives_every_sector_a_sample() {
+    fn every_preset_cap_is_the_smallest_whose_ring_gives_every_sector_a_sample() {
         use crate::settings::MAX_R_MAX;
         use crate::{Preset, Settings};
         let camera = Camera { view: Mat4::IDENTITY, projection: Mat4::perspective_rh(1.0, 1.0, 0.1, 100.0) };
@@ -753,13 +753,14 @@ mod tests {
                 .min()
                 .unwrap()
         };
-        for preset in [Preset::Low, Preset::High, Preset::Ultra] {
+        for preset in Preset::ALL {
             let smallest = (1..=MAX_R_MAX as u32)
                 .map(|cap| cap as f32)
                 .find(|&cap| fewest_sectors(preset, cap) == HORIZON_SECTORS);
             assert_eq!(smallest, Some(Settings::preset(preset, 1.0).r_max), "{preset:?}");
         }
         assert_eq!([2.0, 3.0].map(|cap| fewest_sectors(Preset::Low, cap)), [4, 0]);
-        assert_eq!([6.0, 7.0].map(|cap| fewest_sectors(Preset::High, cap)), [7, 5]);
+        assert_eq!([2.0, 3.0].map(|cap| fewest_sectors(Preset::High, cap)), [6, 6]);
+        assert_eq!([6.0, 7.0].map(|cap| fewest_sectors(Preset::Ultra, cap)), [7, 7]);
     }
 }
