@@ -323,7 +323,7 @@ pub enum Preset {
     /// and the blur reassembles the four), 128 finest samples (16 lines of 8 steps, the whole
     /// finest disc): 0.057 / 0.108 / 0.049 (0.060 / 0.108 / 0.048), below every peer
     /// configuration of the evaluation on the three scenes (HBAO with 16 directions of 8 steps:
-    /// 0.064 / 0.116 / 0.086) in 0.7-0.8x its time. `r_max` 8 is the smallest integer cap at
+    /// 0.064 / 0.116 / 0.086) in 0.68-0.84x its time. `r_max` 8 is the smallest integer cap at
     /// which every texel's quarter of the capped levels' ring (beyond 4 texels) gives each of the
     /// 8 sectors a sample (at 6 and 7 a quarter reaches 7); the larger cap's reach is what
     /// Crytek's large occluders need (on the whole checkerboard at `r_max` 4 with the same lines:

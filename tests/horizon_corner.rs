@@ -116,7 +116,7 @@ fn more_finest_samples_bring_the_finest_lines_closer_to_the_corner_closed_form()
 
 /// With no finest samples the finest disc is level 1's inner band (the odd offsets within half
 /// the finest radius, from the receiver, beside level 1's ring beyond it): the corner at 128x96
-/// with 6 levels of Medium's grid (`r_max` 5) and of `r_max` 8 within 15% of the closed form
+/// with 6 levels of the odd grid at `r_max` 5 and 8 within 15% of the closed form
 /// (measured -12.5% and -6.0%). Without the band the disc is missing: -25.2% and -40.2%.
 #[test]
 fn with_no_finest_samples_level_1s_inner_band_covers_the_finest_disc() {

@@ -393,15 +393,16 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             out.push(as_needed(estimator, r_max, finest_samples, interleave));
         }
     }
-    // The horizon estimator on High's and Ultra's grid (`r_max` 8, interleaved) with no finest
-    // samples and with 8 lines, and the whole grids with 8 and 16 lines (no inner band).
+    // The horizon estimator on the odd grid at `r_max` 8, interleaved (High's and Ultra's until
+    // 2026-12-20) with no finest samples and with 8 lines, and the whole grids with 8 and 16
+    // lines (no inner band).
     for (r_max, finest_samples, interleave) in
         [(8.0, 0, true), (5.0, 32, false), (8.0, 32, false), (8.0, 32, true), (5.0, 128, false), (8.0, 128, false)]
     {
         out.push(as_needed(Estimator::Horizon, r_max, finest_samples, interleave));
     }
-    // The checkerboard grid (Settings::grid) at Low's cap by finest lines, and at High's
-    // earlier cap 8, whole and interleaved.
+    // The checkerboard grid (Settings::grid) at Low's cap by finest lines, and at Ultra's cap
+    // 8, whole and interleaved.
     for (r_max, finest_samples, interleave) in [
         (4.0, 0, false),
         (4.0, 16, false),
@@ -418,7 +419,8 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         settings.grid = CoarseGrid::Checkerboard;
         out.push((format!("{name}, checkerboard"), settings));
     }
-    // Low's and Medium's grids without the coarse levels' blur.
+    // The odd grid at Low's cap and at 5 (Medium's until 2026-12-20) without the coarse
+    // levels' blur.
     for r_max in [4.0, 5.0] {
         let settings = {
             let mut s = base;
