@@ -14,7 +14,7 @@ use glam::Vec3;
 use mssao::harness::floor::FloorPass;
 use mssao::harness::{synthetic, Harness, HarnessOptions, TestEngine};
 use mssao::reference::{self, CpuFrame, GBuffer};
-use mssao::{Estimator, HistoryTaps, Preset, Settings};
+use mssao::{CoarseGrid, Estimator, HistoryTaps, Preset, Settings};
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::process::ExitCode;
@@ -46,6 +46,9 @@ struct Args {
     /// (`Settings::history_taps`).
     #[arg(long, default_value = "bilinear")]
     history_taps: String,
+    /// The coarse grid instead of the preset's: odd or checkerboard (`Settings::grid`).
+    #[arg(long)]
+    grid: Option<String>,
     /// Interleaved sampling at the coarse levels (`Settings::interleave`).
     #[arg(long)]
     interleave: bool,
@@ -198,6 +201,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     };
     let estimator: Option<Estimator> = args.estimator.as_deref().map(str::parse).transpose()?;
     let history_taps: HistoryTaps = args.history_taps.parse()?;
+    let grid: Option<CoarseGrid> = args.grid.as_deref().map(str::parse).transpose()?;
     // A case's settings: the preset's (or the defaults') at its radius, with the options on top.
     let settings_for = |radius: f32| {
         let mut s = preset.map_or_else(Settings::default, |p| Settings::preset(p, radius));
@@ -206,6 +210,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         if args.no_temporal {
             s.temporal_weight = None;
         }
+        s.grid = grid.unwrap_or(s.grid);
         s.interleave |= args.interleave;
         s.blur &= !args.no_blur;
         s.estimator = estimator.unwrap_or(s.estimator);
@@ -286,7 +291,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(path) = args.json {
         // What every case ran with but its radius.
         let used = settings_for(1.0);
-        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": format!("{:?}", used.estimator), "temporal": !args.no_temporal, "history_taps": args.history_taps, "interleave": used.interleave, "blur": used.blur, "finest_samples": used.finest_samples, "r_max": used.r_max, "cases": results });
+        let report = json!({ "device": device_name, "cpu": mssao::harness::cpu_model(), "preset": args.preset, "estimator": format!("{:?}", used.estimator), "temporal": !args.no_temporal, "history_taps": args.history_taps, "grid": format!("{:?}", used.grid), "interleave": used.interleave, "blur": used.blur, "finest_samples": used.finest_samples, "r_max": used.r_max, "cases": results });
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         println!("wrote {}", path.display());
     }

@@ -267,7 +267,8 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
         }
     }
     // Interleaved, level 1 walks its inner disc whole: a quarter of it would leave its inner
-    // horizons and band 1 of r_max 5's 4 inner offsets, 3 of r_max 8's 12, for 8 sectors. The
+    // horizons and band 1 of the odd grid's 4 inner offsets at r_max 5, 3 of its 12 at r_max 8,
+    // for 8 sectors. The
     // offsets of this texel's quarter are walked twice, which changes nothing: every horizon
     // accumulator is a max (and the horizon estimator returns no count).
     // Unrolled over the grid's offsets within r_max / 2, the largest inner radius.
@@ -280,9 +281,10 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
             }
         }
     }
-    // Interleaved, the samples taken are a quarter of the pattern: the published average
-    // estimates the whole pattern's; the count returned is the whole pattern's, as the combine
-    // weighs it.
+    // Interleaved, the samples taken are about a quarter of the pattern (exactly on the odd
+    // grid; on the checkerboard the even offsets, an odd number per axis, deal a row and a
+    // column more to some parities): the published average estimates the whole pattern's, and
+    // four times the count stands for the whole pattern's, as the combine weighs it.
     vec2 result = level_result(sum, count, h, inner_band);
     return INTERLEAVE && ESTIMATOR == ESTIMATOR_PUBLISHED ? vec2(result.x, 4.0 * result.y) : result;
 }

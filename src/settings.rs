@@ -45,7 +45,7 @@ pub enum NormalSpace {
 }
 
 /// The largest [`Settings::r_max`]: the coarse grid's whole walk (`glsl/level_ao.glsl`) unrolls
-/// the odd offsets up to 7.
+/// the offsets up to 8 on each axis.
 pub const MAX_R_MAX: f32 = 8.0;
 
 /// Azimuth sectors of the horizon estimator at the coarse levels (the octants of
@@ -143,6 +143,16 @@ pub enum CoarseGrid {
     Checkerboard,
 }
 
+impl std::str::FromStr for CoarseGrid {
+    type Err = crate::Error;
+
+    /// `odd` or `checkerboard`, in any case.
+    fn from_str(name: &str) -> crate::Result<Self> {
+        let table = [("odd", CoarseGrid::Odd), ("checkerboard", CoarseGrid::Checkerboard)];
+        parse_named("grid", name, &table, "odd or checkerboard")
+    }
+}
+
 impl CoarseGrid {
     /// Whether `o` is one of its offsets.
     pub(crate) fn has(self, [x, y]: [i32; 2]) -> bool {
@@ -226,7 +236,7 @@ pub struct Settings {
     /// level 1: refused with [`Levels::Fixed`]`(1)`, and where the image allows no coarse level
     /// (1x1) the output is unoccluded.
     pub finest_samples: u32,
-    /// The coarse levels' offsets (published: [`CoarseGrid::Odd`]).
+    /// The coarse levels' offsets (the paper's, and the default: [`CoarseGrid::Odd`]).
     pub grid: CoarseGrid,
     /// 3x3 bilateral blur of each coarse level's AO.
     pub blur: bool,

@@ -364,7 +364,7 @@ fn rotated_samples_follow_the_reference(interleave: bool, estimator: Estimator) 
 
 /// Coarse levels at which no texel's radius reaches a sample that adds to its AO are not
 /// dispatched from the slot's second frame on (the published square from a radius of 1 texel,
-/// the horizon ring from its nearest odd offset: settings::first_sample_radius), the output is
+/// the horizon ring from its nearest offset: settings::first_sample_radius), the output is
 /// exactly what every level gives (they add nothing), and a camera cut dispatches every level
 /// again; for the published and the horizon estimator on the default grid, and for Low and High.
 #[test]
@@ -516,7 +516,8 @@ fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_wal
     let (w, h) = (96, 64);
     let (mut engine, camera) = height_field_with_sky(w, h);
     let mut module = engine.module(occlusion_settings()).unwrap();
-    let (mut walked_whole, mut walked_bounded) = (false, false);
+    // Per grid (odd, checkerboard): whether some level was walked whole, and some bounded.
+    let mut walked = [[false; 2]; 2];
     let (odd, checkerboard) = (CoarseGrid::Odd, CoarseGrid::Checkerboard);
     let configurations = [
         (Estimator::Horizon, odd, false, 5.0),
@@ -551,8 +552,9 @@ fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_wal
             let dispatched = module.levels_dispatched();
             let whole = reference::whole_grid_levels(&fc, &cpu.chain, dispatched);
             assert_eq!(module.whole_grid_levels(), whole, "{case}: second frame");
-            walked_whole |= whole != 0;
-            walked_bounded |= !interleave && whole != coarse_levels(dispatched);
+            let of_grid = &mut walked[usize::from(grid == checkerboard)];
+            of_grid[0] |= whole != 0;
+            of_grid[1] |= !interleave && whole != coarse_levels(dispatched);
             let second = engine.read_output(&module).unwrap();
             let between = first.iter().zip(&second).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
             let d = from_cpu(second);
@@ -562,7 +564,7 @@ fn each_level_walks_its_grid_whole_where_the_radius_reaches_the_cap_and_both_wal
             assert_eq!(between, 0.0, "{case}: the whole and the mixed walks differ");
         }
     }
-    assert!(walked_whole && walked_bounded, "the cases should walk some level of a plain grid each way");
+    assert_eq!(walked, [[true; 2]; 2], "the cases should walk some level of each plain grid each way");
     common::finish(engine, module);
 }
 
