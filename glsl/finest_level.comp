@@ -39,10 +39,10 @@ vec3 level_normal(ivec2 q, float dq) { return engine_normal_at(q, dq, ivec2(pc.d
 #include "upsample.glsl"
 #include "temporal.glsl"
 
-// The share of the finest disc that this pass's lines take (combine_finest). Each line replaces
-// one sector of level 1's inner band, which resolves the sectors its offsets (the grid's within
-// half the finest disc's radius, in level 1's texels) land in for a camera-facing receiver
-// (horizon_sample's octants): so the lines take lines / sectors of the disc (none without
+// The share of the finest disc that this pass's lines take (combine_finest). Each line takes
+// the place of one of the offsets of level 1's inner band (the grid's within half the finest
+// disc's radius, in level 1's texels), at most HORIZON_SECTORS of them (on the odd grid as many
+// as the sectors they land in): so the lines take lines / offsets of the disc (none without
 // finest samples), and all of it where level 1 does not run or its band holds no offset.
 float finest_line_share(float d) {
     // Without finest samples the lines add nothing and, where the band holds no offset, level
@@ -50,16 +50,15 @@ float finest_line_share(float d) {
     if (!INNER_BAND || pc.coarser == 0u) return 1.0;
     if (FINEST_SAMPLES == 0) return 0.0;
     float inner = 0.5 * projected_radius(d, 1u);
-    uint sectors = 0u;
-    [[unroll]] for (int oy = -INNER_MAX_OFFSET; oy <= INNER_MAX_OFFSET; oy++) {
-        [[unroll]] for (int ox = -INNER_MAX_OFFSET; ox <= INNER_MAX_OFFSET; ox++) {
-            int octant = (ox >= 0 ? 0 : 1) + (oy >= 0 ? 0 : 2) + (abs(ox) < abs(oy) ? 4 : 0);
-            bool inside = on_grid(ox, oy) && float(ox * ox + oy * oy) <= inner * inner;
-            sectors |= inside ? 1u << octant : 0u;
+    float offsets = 0.0;
+    // One quadrant (ox > 0, oy >= 0), each offset standing for its four quarter turns.
+    [[unroll]] for (int oy = 0; oy <= INNER_MAX_OFFSET; oy++) {
+        [[unroll]] for (int ox = 1; ox <= INNER_MAX_OFFSET; ox++) {
+            bool counted = on_grid(ox, oy) && float(ox * ox + oy * oy) <= inner * inner;
+            offsets += counted ? 4.0 : 0.0;
         }
     }
-    int seen = bitCount(sectors);
-    return seen > 0 ? min(1.0, float(FINEST_DIRECTIONS) / float(seen)) : 1.0;
+    return offsets > 0.0 ? min(1.0, float(FINEST_DIRECTIONS) / min(offsets, float(HORIZON_SECTORS))) : 1.0;
 }
 
 // The occlusion of pixel p (eye depth d > 0, normal n) from its upsample of level 1: this

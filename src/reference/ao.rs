@@ -200,15 +200,15 @@ fn level_result(fc: &CpuFrame, acc: [f32; 2], h: &Horizon, inner_band: bool) -> 
     }
 }
 
-/// A coarse level's two values (`level_result`) at a texel: the grid's offsets ([`grid_offsets`];
-/// published: a square within the radius; horizon: the disc of the radius, its ring beyond
+/// A coarse level's two values (`level_result`) at a texel: the dense grid of odd offsets
+/// (published: a square within the radius; horizon: the disc of the radius, its ring beyond
 /// half the finer level's radius and inside it the samples of the inner horizon).
 pub fn ao_grid(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) -> [f32; 2] {
     grid_samples(fc, level, p, d, n).0
 }
 
-/// [`ao_grid`]'s values and how many samples it took (with interleaving four times its own,
-/// standing for the whole pattern's).
+/// [`ao_grid`]'s values and how many samples it took (with interleaving, the whole pattern's
+/// count: four times its own).
 pub fn grid_samples(fc: &CpuFrame, level: &ChainLevel, p: [i32; 2], d: f32, n: Vec3) -> ([f32; 2], f32) {
     if d == 0.0 {
         return ([0.0; 2], 0.0);
@@ -301,9 +301,10 @@ fn largest_offset(radius: f32, odd: i32) -> i32 {
 }
 
 /// The share of the finest disc that the finest lines take at eye depth `d` (twin of
-/// `finest_line_share`): each line replaces one sector of level 1's inner band (`coarse`: level
-/// 1 runs), which resolves the sectors its offsets land in for a camera-facing receiver; none
-/// without finest samples; all of it where the band holds no offset.
+/// `finest_line_share`): each line takes the place of one of the offsets of level 1's inner
+/// band (`coarse`: level 1 runs), at most `HORIZON_SECTORS` of them (on the odd grid as many
+/// as the sectors they land in); none without finest samples; all of it where the band holds
+/// no offset.
 pub fn finest_line_share(fc: &CpuFrame, d: f32, coarse: bool) -> f32 {
     if !fc.variant.inner_band() || !coarse {
         return 1.0;
@@ -312,18 +313,10 @@ pub fn finest_line_share(fc: &CpuFrame, d: f32, coarse: bool) -> f32 {
         return 0.0;
     }
     let inner = 0.5 * projected_radius(fc, d, 1);
-    let reach = inner as i32;
-    let mut seen = [false; HORIZON_SECTORS];
-    for oy in -reach..=reach {
-        for ox in -reach..=reach {
-            if fc.variant.grid.has([ox, oy]) && ((ox * ox + oy * oy) as f32) <= inner * inner {
-                seen[Horizon::sector(ox as f32, oy as f32)] = true;
-            }
-        }
-    }
-    let sectors = seen.iter().filter(|&&s| s).count();
-    if sectors > 0 {
-        (fc.variant.finest_directions() as f32 / sectors as f32).min(1.0)
+    let grid = crate::settings::grid_offsets_squared(fc.variant.grid);
+    let offsets = 4 * grid.filter(|&o2| o2 as f32 <= inner * inner).count();
+    if offsets > 0 {
+        (fc.variant.finest_directions() as f32 / offsets.min(HORIZON_SECTORS) as f32).min(1.0)
     } else {
         1.0
     }
@@ -682,13 +675,12 @@ mod tests {
         assert!((h.band() - (0.25 + 0.09) / 3.0).abs() < 1e-6, "{}", h.band());
     }
 
-    /// The finest lines' share of the finest disc by hand: each line replaces one sector of
-    /// level 1's inner band, which has the sectors of its offsets within half the finest disc's
-    /// radius (odd grid, r_max 5: the 4 diagonals, 4 sectors; 8: 12 offsets in all 8;
-    /// checkerboard, r_max 4: the diagonals and the axial (2, 0), (0, 2), ..., 8 offsets in 6
-    /// sectors, since (1, 1) and (2, 0) share one), and the lines take all of it without the
-    /// band (8 lines or more, the published estimator, no level 1, a disc too small for the
-    /// band's nearest offset).
+    /// The finest lines' share of the finest disc by hand: each line takes the place of one of
+    /// the offsets of level 1's inner band within half the finest disc's radius, at most 8
+    /// (odd grid, r_max 5: the 4 diagonals; 8: 12 offsets; checkerboard, r_max 4: the diagonals
+    /// and the axial (2, 0), (0, 2), ..., 8; below a radius of 2 the diagonals alone), and the
+    /// lines take all of it without the band (8 lines or more, the published estimator, no
+    /// level 1, a disc too small for the band's nearest offset).
     #[test]
     fn each_finest_line_replaces_one_sector_of_level_1s_inner_band() {
         use crate::settings::CoarseGrid;
@@ -731,13 +723,16 @@ mod tests {
         assert_eq!(share(crate::Estimator::Published, 8.0, 16, near, true).0, 1.0, "published");
         let (got, radius) = share(horizon, 8.0, 16, far, true);
         assert!(radius < 2.0 * 2f32.sqrt() && got == 1.0, "radius {radius}: share {got}");
-        // The checkerboard at r_max 4 (Medium's and High's grid): 4 lines replace 4 of the 6
-        // sectors; at r_max 8, with (3, 1) and (1, 3) inside, 4 of 8.
+        // The checkerboard at r_max 4 (Medium's and High's grid): at the cap 8 offsets, so 4
+        // lines take half; where the finest radius is below 4 pixels, the 4 diagonals alone.
         let checkerboard =
-            |r_max, finest_samples| share_on(CoarseGrid::Checkerboard, horizon, r_max, finest_samples, near, true);
-        assert_eq!(checkerboard(4.0, 16), (4.0 / 6.0, 4.0));
-        assert_eq!(checkerboard(4.0, 4), (2.0 / 6.0, 4.0));
-        assert_eq!(checkerboard(8.0, 16), (0.5, 8.0));
+            |finest_samples, d| share_on(CoarseGrid::Checkerboard, horizon, 4.0, finest_samples, d, true);
+        assert_eq!(checkerboard(16, near), (0.5, 4.0));
+        assert_eq!(checkerboard(4, near), (0.25, 4.0));
+        let below = (1..200).map(|k| k as f32 * 0.25).find(|&d| (3.0..3.9).contains(&checkerboard(16, d).1));
+        let below = below.expect("a depth whose finest radius is 3 to 3.9 pixels");
+        assert_eq!(checkerboard(16, below).0, 1.0, "4 lines, the 4 diagonals");
+        assert_eq!(checkerboard(4, below).0, 0.5, "2 lines, the 4 diagonals");
     }
 
     /// Every preset's cap follows from its grid and the eight sectors: each is the smallest
