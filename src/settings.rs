@@ -322,9 +322,9 @@ pub enum Preset {
     /// less (docs/estimators.md, "The grid's density"). `r_max` 4 follows from the same rule as
     /// Low's (at 2 and 3 the checkerboard's ring reaches 6 sectors).
     Medium,
-    /// Medium with 16 finest samples (4 lines of 4 steps, half the finest disc where level 1's
-    /// inner band holds 8 sectors, the band the other half): 0.057 / 0.114 / 0.051 (0.062 /
-    /// 0.115 / 0.053). Its levels add their own rings, so a level the radius does not reach adds
+    /// Medium with 16 finest samples (4 lines of 4 steps, each taking the place of one of the 8
+    /// offsets of level 1's inner band at the cap, the band the other half): 0.057 / 0.114 /
+    /// 0.051 (0.062 / 0.115 / 0.053). Its levels add their own rings, so a level the radius does not reach adds
     /// nothing and one it does is never left out, at any resolution or radius. 32 or 64 samples
     /// (8 lines, the whole disc, no band) measured less accurate than 16 on all three scenes at
     /// 1024x1024 (docs/estimators.md).

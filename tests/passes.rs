@@ -304,9 +304,9 @@ fn the_horizon_estimator_matches_the_cpu_reference_with_given_and_reconstructed_
         s
     };
     compare_all_passes(vk::Format::D32_SFLOAT, vk::Format::R16G16B16A16_SFLOAT, true, no_finest);
-    // High: 4 lines take half the disc from a band of 8 sectors on the checkerboard; and on an
-    // interleaved odd grid at `r_max` 8 (High until 2026-12-20), whose level 1 walks its inner
-    // disc whole.
+    // High: 4 lines take the place of 4 of the checkerboard band's 8 offsets at the cap; and
+    // on an interleaved odd grid at `r_max` 8 (High until 2026-12-20), whose level 1 walks its
+    // inner disc whole.
     let high = {
         let mut s = Settings::preset(mssao::Preset::High, horizon.radius);
         (s.temporal_weight, s.output) = (None, OutputValue::Occlusion);
