@@ -309,7 +309,7 @@ pub enum Preset {
     /// interleaved, the horizon estimator, no finest samples (the full-resolution level only
     /// upsamples; level 1's inner band takes the finest disc): 0.065 / 0.124 / 0.061 (0.071 /
     /// 0.128 / 0.066), more accurate than Blizzard with 8 samples (0.079 / 0.137 / 0.073) in
-    /// 0.52-0.72x its time (at 512x512 at most 0.8x in five of seven runs; docs/evaluation.md).
+    /// 0.52-0.72x its time (at 512x512 at most 0.8x in six of eight runs; docs/evaluation.md).
     /// `r_max` 4 is the smallest integer cap whose ring at the capped levels (beyond half the
     /// finer level's radius, 2 texels) gives each of the 8 sectors a sample: 8 of its 12
     /// offsets, one per sector; at 2 the ring's four diagonals reach 4 sectors, at 3 the ring
