@@ -430,6 +430,10 @@ fn the_samples_pass_runs_on_the_tiles_whose_texels_reach_a_sample() {
         ("Ultra", at_radius(Settings::preset(Preset::Ultra, 2.0), 2.0)),
         ("published", at_radius(occlusion_settings(), 0.3)),
         ("Low", at_radius(Settings::preset(Preset::Low, 0.3), 0.3)),
+        // The checkerboard's capped rings start at (2, 2), sqrt(8), nearer than the odd grid's
+        // (1, 3): taking the odd grid's first radius for it leaves out tiles whose texels add
+        // (0.013 off the reference at this radius).
+        ("Medium", at_radius(Settings::preset(Preset::Medium, 1.0), 1.0)),
     ];
     for (i, (name, settings)) in configurations.into_iter().enumerate() {
         let slot = i % 2;
