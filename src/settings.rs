@@ -72,7 +72,8 @@ pub(crate) fn inner_band(estimator: Estimator, finest_samples: u32) -> bool {
 /// cap), each standing for its four quarter turns.
 pub(crate) fn grid_offsets_squared(grid: CoarseGrid) -> impl Iterator<Item = i32> {
     let most = MAX_R_MAX as i32;
-    (0..=most).flat_map(move |y| (1..=most).map(move |x| [x, y])).filter(move |&o| grid.has(o)).map(|[x, y]| x * x + y * y)
+    let quadrant = (0..=most).flat_map(move |y| (1..=most).map(move |x| [x, y]));
+    quadrant.filter(move |&o| grid.has(o)).map(|[x, y]| x * x + y * y)
 }
 
 /// The smallest projected radius, in texels of coarse level `level`, at which the level adds
@@ -241,7 +242,8 @@ pub struct Settings {
     /// 3x3 bilateral blur of each coarse level's AO.
     pub blur: bool,
     /// Interleaved sampling at the coarse levels: each texel of a 2x2 block takes a different
-    /// quarter of the grid (every second offset of each class, odd or even, on each axis, by the texel's parity), and the
+    /// quarter of the grid (every second offset of each class, odd or even, on each axis, by the
+    /// texel's parity), and the
     /// 3x3 blur, whose 1-2-1 weights give the four parities equal shares, reassembles the whole
     /// pattern. A quarter of the coarse samples; needs `blur`. With [`Estimator::Horizon`] the
     /// result is biased low (each texel's octant horizons over its quarter are lower than over
@@ -517,7 +519,8 @@ mod tests {
     fn a_level_adds_from_the_nearest_offset_of_its_ring() {
         let radius = first_sample_radius;
         let horizon = |r_max, finest, level| radius(Estimator::Horizon, CoarseGrid::Odd, r_max, finest, level);
-        let checkerboard = |r_max, finest, level| radius(Estimator::Horizon, CoarseGrid::Checkerboard, r_max, finest, level);
+        let checkerboard =
+            |r_max, finest, level| radius(Estimator::Horizon, CoarseGrid::Checkerboard, r_max, finest, level);
         for (r_max, finest, level) in [(5.0, 0, 1), (5.0, 0, 3), (8.0, 16, 1)] {
             for grid in [CoarseGrid::Odd, CoarseGrid::Checkerboard] {
                 assert_eq!(radius(Estimator::Published, grid, r_max, finest, level), 1.0);

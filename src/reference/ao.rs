@@ -492,7 +492,10 @@ mod tests {
                 let first = first_sample_radius(estimator, grid, r_max, finest_samples, level);
                 let scale = 1u32 << level;
                 for (factor, adds) in [(0.99f32, false), (1.01, true)] {
-                    let label = format!("{estimator:?}, {grid:?}, {finest_samples} finest samples, level {level}, r_max {r_max}, radius {factor} x {first}");
+                    let label = format!(
+                        "{estimator:?}, {grid:?}, {finest_samples} finest samples, level {level}, r_max {r_max}, \
+                         radius {factor} x {first}"
+                    );
                     // The d_max at which the radius at the receiver's depth is factor x first.
                     let at_unit_radius = frame_with_radius(1.0).constants.projected_radius(depth, scale);
                     let radius = factor * first / at_unit_radius;
