@@ -63,14 +63,14 @@ const int FINEST_STEPS = FINEST_SAMPLES / FINEST_DIRECTIONS;
 const int HORIZON_SECTORS = 8;
 // With fewer finest lines than sectors (none included), level 1 also integrates the finest disc
 // from the receiver, its inner band (in the second of its two values), and the finest pass takes
-// one of the band's sectors per line and the rest from the band (finest_line_share;
+// one of the band's offsets' shares per line and the rest from the band (finest_line_share;
 // docs/estimators.md, "The finest disc's share").
 const bool INNER_BAND = ESTIMATOR == ESTIMATOR_HORIZON && FINEST_DIRECTIONS < HORIZON_SECTORS;
 // r_max squared, rounded down (ShaderVariant::grid_radius2): the coarse grid's offsets o
 // lie within the cap where o . o (horizon: the disc) or max(o.x^2, o.y^2) (published: the
 // square) is at most this.
 layout(constant_id = 10) const int GRID_RADIUS2 = 25;
-// The coarse grid (ShaderVariant::checkerboard): false, the offsets whose coordinates are
+// The coarse grid (ShaderVariant::grid): false, the offsets whose coordinates are
 // both odd; true, also those whose coordinates are both even (the origin excluded), the
 // checkerboard of offsets whose coordinates sum to an even number, twice as dense.
 layout(constant_id = 12) const bool CHECKERBOARD = false;

@@ -82,9 +82,9 @@ pub(crate) fn grid_offsets_squared(grid: CoarseGrid) -> impl Iterator<Item = i32
 /// its ring, the offsets beyond its finer level's disc, and that disc takes the texel's whole
 /// radius unless the finer level is capped at `r_max`, half of it in this level's texels; so
 /// the ring's nearest offset is the nearest beyond `r_max` / 2 (odd grid: sqrt(10) at `r_max` 4
-/// and 5, sqrt(18) at 8; checkerboard: sqrt(8) at 4 and 5, sqrt(18) at 8), or at level 1 with its inner band
-/// (`inner_band`: fewer than 8 finest lines, none included), which starts at the receiver,
-/// sqrt(2).
+/// and 5, sqrt(18) at 8; checkerboard: sqrt(8) at 4 and 5, sqrt(18) at 8), or at level 1 with
+/// its inner band (`inner_band`: fewer than 8 finest lines, none included), which starts at
+/// the receiver, sqrt(2).
 pub(crate) fn first_sample_radius(
     estimator: Estimator,
     grid: CoarseGrid,
@@ -243,9 +243,8 @@ pub struct Settings {
     pub blur: bool,
     /// Interleaved sampling at the coarse levels: each texel of a 2x2 block takes a different
     /// quarter of the grid (every second offset of each class, odd or even, on each axis, by the
-    /// texel's parity), and the
-    /// 3x3 blur, whose 1-2-1 weights give the four parities equal shares, reassembles the whole
-    /// pattern. A quarter of the coarse samples; needs `blur`. With [`Estimator::Horizon`] the
+    /// texel's parity), and the 3x3 blur, whose 1-2-1 weights give the four parities equal
+    /// shares, reassembles the whole pattern. A quarter of the coarse samples; needs `blur`. With [`Estimator::Horizon`] the
     /// result is biased low (each texel's octant horizons over its quarter are lower than over
     /// the whole grid, and the blur averages them): docs/estimators.md.
     pub interleave: bool,
@@ -326,8 +325,9 @@ pub enum Preset {
     Medium,
     /// Medium with 16 finest samples (4 lines of 4 steps, each taking the place of one of the 8
     /// offsets of level 1's inner band at the cap, the band the other half): 0.057 / 0.114 /
-    /// 0.051 (0.062 / 0.115 / 0.053). Its levels add their own rings, so a level the radius does not reach adds
-    /// nothing and one it does is never left out, at any resolution or radius. 32 or 64 samples
+    /// 0.051 (0.062 / 0.115 / 0.053). Its levels add their own rings, so a level the radius
+    /// does not reach adds nothing and one it does is never left out, at any resolution or
+    /// radius. 32 or 64 samples
     /// (8 lines, the whole disc, no band) measured less accurate than 16 on all three scenes at
     /// 1024x1024 (docs/estimators.md).
     High,

@@ -366,16 +366,17 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         out.push((format!("levels {levels}, r_max {r_max}, {finest_samples} finest samples, interleaved"), settings));
     }
     // Levels as the radius needs them (Levels::AsNeeded) at each density and finest disk.
-    let as_needed = |estimator, r_max, finest_samples, interleave| {
+    let as_needed = |estimator, grid, r_max, finest_samples, interleave| {
         let settings = {
             let mut s = base;
-            (s.levels, s.estimator, s.r_max, s.finest_samples, s.interleave) =
-                (Levels::AsNeeded, estimator, r_max, finest_samples, interleave);
+            (s.levels, s.estimator, s.grid, s.r_max, s.finest_samples, s.interleave) =
+                (Levels::AsNeeded, estimator, grid, r_max, finest_samples, interleave);
             s
         };
         let name = if estimator == Estimator::Horizon { "horizon, " } else { "" };
         let lace = if interleave { ", interleaved" } else { "" };
-        (format!("{name}as needed, r_max {r_max}, {finest_samples} finest{lace}"), settings)
+        let board = if grid == CoarseGrid::Checkerboard { ", checkerboard" } else { "" };
+        (format!("{name}as needed, r_max {r_max}, {finest_samples} finest{lace}{board}"), settings)
     };
     for estimator in [Estimator::Published, Estimator::Horizon] {
         for (r_max, finest_samples, interleave) in [
@@ -390,7 +391,7 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
             (5.0, 2, false),
             (5.0, 4, false),
         ] {
-            out.push(as_needed(estimator, r_max, finest_samples, interleave));
+            out.push(as_needed(estimator, CoarseGrid::Odd, r_max, finest_samples, interleave));
         }
     }
     // The horizon estimator on the odd grid at `r_max` 8, interleaved (High's and Ultra's until
@@ -399,7 +400,7 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
     for (r_max, finest_samples, interleave) in
         [(8.0, 0, true), (5.0, 32, false), (8.0, 32, false), (8.0, 32, true), (5.0, 128, false), (8.0, 128, false)]
     {
-        out.push(as_needed(Estimator::Horizon, r_max, finest_samples, interleave));
+        out.push(as_needed(Estimator::Horizon, CoarseGrid::Odd, r_max, finest_samples, interleave));
     }
     // The checkerboard grid (Settings::grid) at Low's cap by finest lines, and at Ultra's cap
     // 8, whole and interleaved.
@@ -415,9 +416,7 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         (8.0, 16, true),
         (8.0, 128, true),
     ] {
-        let (name, mut settings) = as_needed(Estimator::Horizon, r_max, finest_samples, interleave);
-        settings.grid = CoarseGrid::Checkerboard;
-        out.push((format!("{name}, checkerboard"), settings));
+        out.push(as_needed(Estimator::Horizon, CoarseGrid::Checkerboard, r_max, finest_samples, interleave));
     }
     // The odd grid at Low's cap and at 5 (Medium's until 2026-12-20) without the coarse
     // levels' blur.
