@@ -82,9 +82,11 @@ Horizon horizon_start(vec3 n) {
 
 // Adds a sample at offset v from the receiver (normal n) to its octant's horizons: `surface`
 // false for sky (it opens its octant), `mask` 0 for a sample not taken, `ring` 1 for a sample
-// of the ring, 0 for one inside it. The octant: the quadrant of (a, b) = (v . e1, v . e2), and
-// whether |a| < |b|.
-void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, float ring) {
+// of the ring, 0 for one inside it; `ring_only` true where the walk knows at compile time that
+// the sample cannot lie inside the ring (ring is then 1), so that the inner horizons, which
+// it could not raise, are not updated. The octant: the quadrant of (a, b) = (v . e1, v . e2),
+// and whether |a| < |b|.
+void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, float ring, bool ring_only) {
     float dist2 = max(dot(v, v), 1e-30);
     float elevation = max(0.0, dot(n, v));
     float rho = falloff(dist2, h.inv_radius2);
@@ -97,9 +99,10 @@ void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, f
     float occlusion = in_ring ? rho * u : -1.0, top = in_ring ? u : 0.0, inner = in_inner ? u : -1.0;
     h.occlusion = mix(h.occlusion, max(h.occlusion, vec4(occlusion)), flat_octant);
     h.top = mix(h.top, max(h.top, vec4(top)), flat_octant);
-    h.inner = mix(h.inner, max(h.inner, vec4(inner)), flat_octant);
     h.occlusion_steep = mix(h.occlusion_steep, max(h.occlusion_steep, vec4(occlusion)), steep_octant);
     h.top_steep = mix(h.top_steep, max(h.top_steep, vec4(top)), steep_octant);
+    if (ring_only) return;
+    h.inner = mix(h.inner, max(h.inner, vec4(inner)), flat_octant);
     h.inner_steep = mix(h.inner_steep, max(h.inner_steep, vec4(inner)), steep_octant);
     if (INNER_BAND) {
         float inner_occlusion = in_inner ? rho * u : -1.0;
@@ -138,9 +141,9 @@ float horizon_band(Horizon h) {
     return mean_where_seen(h.inner_occlusion, h.inner_occlusion_steep);
 }
 
-// Adds the sample at texel q to (sum, count) and, for the horizon estimator, to h (`ring` as
-// in horizon_sample); `inside` masks it out.
-void ao_sample(ivec2 q, float inside, float ring, ivec2 extent, vec4 ray, vec3 pos, vec3 n,
+// Adds the sample at texel q to (sum, count) and, for the horizon estimator, to h (`ring` and
+// `ring_only` as in horizon_sample); `inside` masks it out.
+void ao_sample(ivec2 q, float inside, float ring, bool ring_only, ivec2 extent, vec4 ray, vec3 pos, vec3 n,
                inout float sum, inout float count, inout Horizon h) {
     bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent));
     float mask = in_level ? inside : 0.0;
@@ -150,7 +153,7 @@ void ao_sample(ivec2 q, float inside, float ring, ivec2 extent, vec4 ray, vec3 p
     } else {
         // A sky sample is placed at the receiver's depth, only to find its octant.
         vec3 at = eye_position_at(q, ray, dq != 0.0 ? dq : -pos.z);
-        horizon_sample(h, n, at - pos, dq != 0.0, mask, ring);
+        horizon_sample(h, n, at - pos, dq != 0.0, mask, ring, ring_only);
     }
     count += mask;
 }
@@ -238,7 +241,10 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
             [[unroll]] for (int ox = -GRID_MAX_OFFSET; ox <= GRID_MAX_OFFSET; ox++) {
                 if (!in_grid_pattern(ox, oy)) continue;
                 vec2 w = grid_weights(ox, oy, r, inner, inner_band);
-                ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
+                // The ring's inner radius is at most half the cap, so an offset beyond half of
+                // GRID_RADIUS2's cap is always in the ring.
+                bool ring_only = 4 * (ox * ox + oy * oy) > GRID_RADIUS2;
+                ao_sample(p + ivec2(ox, oy), w.x, w.y, ring_only, extent, ray, pos, n, sum, count, h);
             }
         }
         return level_result(sum, count, h, inner_band);
@@ -262,7 +268,7 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
             int first_x = INTERLEAVE ? first_interleaved_offset(full, row_reach, parity.x) : -row_reach;
             for (int ox = first_x; ox <= row_reach; ox += step) {
                 vec2 w = grid_weights(ox, oy, r, inner, inner_band);
-                ao_sample(p + ivec2(ox, oy), w.x, w.y, extent, ray, pos, n, sum, count, h);
+                ao_sample(p + ivec2(ox, oy), w.x, w.y, false, extent, ray, pos, n, sum, count, h);
             }
         }
     }
@@ -277,7 +283,7 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
             [[unroll]] for (int ox = -INNER_MAX_OFFSET; ox <= INNER_MAX_OFFSET; ox++) {
                 if (!in_grid_pattern(ox, oy) || 4 * (ox * ox + oy * oy) > GRID_RADIUS2) continue;
                 vec2 w = grid_weights(ox, oy, r, inner, true);
-                ao_sample(p + ivec2(ox, oy), w.x * (1.0 - w.y), 0.0, extent, ray, pos, n, sum, count, h);
+                ao_sample(p + ivec2(ox, oy), w.x * (1.0 - w.y), 0.0, false, extent, ray, pos, n, sum, count, h);
             }
         }
     }
@@ -309,7 +315,7 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
     Horizon h = horizon_start(n);
     [[unroll]] for (int k = 0; k < min(FINEST_SAMPLES, POISSON_MAX); ++k) {
         ivec2 q = ivec2(floor(centre + frame_rotated(POISSON[k]) * r));
-        ao_sample(q, q == p ? 0.0 : 1.0, 1.0, extent, ray, pos, n, sum, count, h);
+        ao_sample(q, q == p ? 0.0 : 1.0, 1.0, true, extent, ray, pos, n, sum, count, h);
     }
     return level_result(sum, count, h, false);
 }
