@@ -40,7 +40,8 @@
 // Per sample the octant is an index (its quadrant, plus 4 when |b| > |a|), compared once with
 // each half of the octants; every accumulator is a max, and a sample not taken offers a value
 // that cannot raise it, so each of the six vec4 updates is one select and one max (llvmpipe
-// runs every update for every sample: there is no indexing into the accumulators). Whether a
+// runs every update for every sample: there is no indexing into the accumulators; the whole
+// walk leaves out the inner ones where an offset cannot be inside the ring). Whether a
 // ring sample landed in an octant is the occlusion's sign: it starts at -1, and the ring's
 // samples offer rho u >= 0.
 struct Horizon {
