@@ -39,9 +39,10 @@
 //
 // Per sample the octant is an index (its quadrant, plus 4 when |b| > |a|), compared once with
 // each half of the octants; every accumulator is a max, and a sample not taken offers a value
-// that cannot raise it, so each of the six vec4 updates is one select and one max (llvmpipe
-// runs every update for every sample: there is no indexing into the accumulators; the whole
-// walk leaves out the inner ones where an offset cannot be inside the ring). Whether a
+// that cannot raise it, so each of the six vec4 updates (eight under INNER_BAND) is one select
+// and one max; llvmpipe runs every update a sample is given (there is no indexing into the
+// accumulators), and the whole walk gives none of the inner ones to an offset that cannot be
+// inside the ring. Whether a
 // ring sample landed in an octant is the occlusion's sign: it starts at -1, and the ring's
 // samples offer rho u >= 0.
 struct Horizon {
@@ -83,9 +84,9 @@ Horizon horizon_start(vec3 n) {
 
 // Adds a sample at offset v from the receiver (normal n) to its octant's horizons: `surface`
 // false for sky (it opens its octant), `mask` 0 for a sample not taken, `ring` 1 for a sample
-// of the ring, 0 for one inside it; `ring_only` true where the walk knows at compile time that
-// the sample cannot lie inside the ring (ring is then 1), so that the inner horizons, which
-// it could not raise, are not updated. The octant: the quadrant of (a, b) = (v . e1, v . e2),
+// of the ring, 0 for one inside it; `ring_only` true where the walk knows, once the pipeline is
+// specialised, that the sample cannot lie inside the ring (ring is then 1), so that the inner
+// horizons, which it could not raise, are not updated. The octant: the quadrant of (a, b) = (v . e1, v . e2),
 // and whether |a| < |b|.
 void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, float ring, bool ring_only) {
     float dist2 = max(dot(v, v), 1e-30);
@@ -242,8 +243,8 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
             [[unroll]] for (int ox = -GRID_MAX_OFFSET; ox <= GRID_MAX_OFFSET; ox++) {
                 if (!in_grid_pattern(ox, oy)) continue;
                 vec2 w = grid_weights(ox, oy, r, inner, inner_band);
-                // The ring's inner radius is at most half the cap, so an offset beyond half of
-                // GRID_RADIUS2's cap is always in the ring.
+                // 4 |o|^2 > GRID_RADIUS2 = floor(r_max^2) means |o| > r_max / 2, which no ring's
+                // inner radius exceeds: the offset is always in the ring.
                 bool ring_only = 4 * (ox * ox + oy * oy) > GRID_RADIUS2;
                 ao_sample(p + ivec2(ox, oy), w.x, w.y, ring_only, extent, ray, pos, n, sum, count, h);
             }
