@@ -86,8 +86,8 @@ Horizon horizon_start(vec3 n) {
 // false for sky (it opens its octant), `mask` 0 for a sample not taken, `ring` 1 for a sample
 // of the ring, 0 for one inside it; `ring_only` true where the walk knows, once the pipeline is
 // specialised, that the sample cannot lie inside the ring (ring is then 1), so that the inner
-// horizons, which it could not raise, are not updated. The octant: the quadrant of (a, b) = (v . e1, v . e2),
-// and whether |a| < |b|.
+// horizons, which it could not raise, are not updated. The octant: the quadrant of
+// (a, b) = (v . e1, v . e2), and whether |a| < |b|.
 void horizon_sample(inout Horizon h, vec3 n, vec3 v, bool surface, float mask, float ring, bool ring_only) {
     float dist2 = max(dot(v, v), 1e-30);
     float elevation = max(0.0, dot(n, v));
@@ -211,6 +211,13 @@ bool on_grid(int ox, int oy) {
     return odd || (CHECKERBOARD && even);
 }
 
+// Whether offset (ox, oy) lies beyond half the cap: 4 |o|^2 > GRID_RADIUS2 = floor(r_max^2)
+// means |o| > r_max / 2, which no ring's inner radius (half the finer level's capped radius)
+// exceeds, so such an offset is always in the ring and never in the inner disc.
+bool beyond_half_cap(int ox, int oy) {
+    return 4 * (ox * ox + oy * oy) > GRID_RADIUS2;
+}
+
 // Whether (ox, oy) is an offset of the grid within the cap's pattern (GRID_RADIUS2), which no
 // texel's radius exceeds.
 bool in_grid_pattern(int ox, int oy) {
@@ -243,10 +250,7 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
             [[unroll]] for (int ox = -GRID_MAX_OFFSET; ox <= GRID_MAX_OFFSET; ox++) {
                 if (!in_grid_pattern(ox, oy)) continue;
                 vec2 w = grid_weights(ox, oy, r, inner, inner_band);
-                // 4 |o|^2 > GRID_RADIUS2 = floor(r_max^2) means |o| > r_max / 2, which no ring's
-                // inner radius exceeds: the offset is always in the ring.
-                bool ring_only = 4 * (ox * ox + oy * oy) > GRID_RADIUS2;
-                ao_sample(p + ivec2(ox, oy), w.x, w.y, ring_only, extent, ray, pos, n, sum, count, h);
+                ao_sample(p + ivec2(ox, oy), w.x, w.y, beyond_half_cap(ox, oy), extent, ray, pos, n, sum, count, h);
             }
         }
         return level_result(sum, count, h, inner_band);
@@ -283,7 +287,7 @@ vec2 ao_grid(ivec2 p, ivec2 extent, uint scale, float d, vec3 n) {
     if (INTERLEAVE && ESTIMATOR == ESTIMATOR_HORIZON && scale == 2u) {
         [[unroll]] for (int oy = -INNER_MAX_OFFSET; oy <= INNER_MAX_OFFSET; oy++) {
             [[unroll]] for (int ox = -INNER_MAX_OFFSET; ox <= INNER_MAX_OFFSET; ox++) {
-                if (!in_grid_pattern(ox, oy) || 4 * (ox * ox + oy * oy) > GRID_RADIUS2) continue;
+                if (!in_grid_pattern(ox, oy) || beyond_half_cap(ox, oy)) continue;
                 vec2 w = grid_weights(ox, oy, r, inner, true);
                 ao_sample(p + ivec2(ox, oy), w.x * (1.0 - w.y), 0.0, false, extent, ray, pos, n, sum, count, h);
             }
