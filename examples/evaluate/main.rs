@@ -403,7 +403,7 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         out.push(as_needed(Estimator::Horizon, CoarseGrid::Odd, r_max, finest_samples, interleave));
     }
     // The checkerboard grid (Settings::grid) at Low's cap by finest lines, and at Ultra's cap
-    // 8, whole and interleaved.
+    // 8, whole and interleaved (the latter by finest lines).
     for (r_max, finest_samples, interleave) in [
         (4.0, 0, false),
         (4.0, 16, false),
@@ -414,6 +414,9 @@ fn configurations(radius: f32, quick: bool) -> Vec<(String, Settings)> {
         (8.0, 16, false),
         (8.0, 128, false),
         (8.0, 16, true),
+        (8.0, 32, true),
+        (8.0, 64, true),
+        (8.0, 96, true),
         (8.0, 128, true),
     ] {
         out.push(as_needed(Estimator::Horizon, CoarseGrid::Checkerboard, r_max, finest_samples, interleave));
