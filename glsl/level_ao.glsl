@@ -328,11 +328,9 @@ vec2 ao_poisson(ivec2 p, ivec2 extent, float d, vec3 n) {
 
 // The horizon estimator at the finest level: FINEST_DIRECTIONS lines from the pixel (from
 // DIRECTIONS, rotated by this frame's angle with the temporal filter), each walked in
-// FINEST_STEPS steps at (j + 1) / FINEST_STEPS of the projected radius, nearest first: each
-// step's texel ends its part of the line, so the last reaches the disc's edge, where level 1's
-// ring begins (midpoints, (j + 1/2), left the edge's half step to neither and put the first
-// step, at the presets' one pixel a step, on the pixel itself). Along each line the samples
-// add HBAO's rho(t) (u - h) over the running horizon h (see Horizon above): exact where the line is an azimuth of the tangent plane, which a screen line
+// FINEST_STEPS steps at (j + 1/2) / FINEST_STEPS of the projected radius, nearest first, so
+// that along each the samples add HBAO's rho(t) (u - h) over the running horizon h (see
+// Horizon above): exact where the line is an azimuth of the tangent plane, which a screen line
 // is only where the view lies along n (docs/estimators.md, "The screen line is not an
 // azimuth"). The mean over the lines is the disc's AO: no octant takes a maximum over
 // azimuths, so more steps only refine the integral along a line and more lines the mean over
@@ -350,7 +348,7 @@ vec2 ao_lines(ivec2 p, ivec2 extent, float d, vec3 n) {
         vec2 dir = frame_rotated(DIRECTIONS[i * (DIRECTIONS_MAX / FINEST_DIRECTIONS)]);
         float horizon = 0.0, line = 0.0, seen = 0.0;
         [[unroll]] for (int j = 0; j < FINEST_STEPS; ++j) {
-            ivec2 q = ivec2(floor(centre + dir * (r * float(j + 1) / float(FINEST_STEPS))));
+            ivec2 q = ivec2(floor(centre + dir * (r * (float(j) + 0.5) / float(FINEST_STEPS))));
             bool in_level = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, extent)) && q != p;
             float dq = in_level ? level_depth(q) : 0.0;
             vec3 v = eye_position_at(q, ray, dq != 0.0 ? dq : -pos.z) - pos;

@@ -75,27 +75,25 @@ fn corner(w: u32, h: u32, r_max: f32, finest_samples: u32) -> (f32, f32) {
 }
 
 /// At `r_max` 5 with 16 finest samples (4 lines of 4 steps) and 6 levels, the whole grid, at
-/// two resolutions: within 18% of the closed form (measured +10.3% at 128x96 and +15.6% at
+/// two resolutions: within 15% of the closed form (measured +5.6% at 128x96 and +12.2% at
 /// 256x192). When an octant with no inner sample is taken to be open below the ring, the ring
-/// there counts what the finer levels already counted: +15.5% and +20.8%. (With the lines'
-/// steps at the midpoints of their parts, before they reached the disc's edge: +5.6% and
-/// +12.2%, the mutation +10.8% and +17.4%, under a bound of 15%; with octant maxima at the
-/// finest level, before d8a90d3: +18.7% and +19.2%, the mutation +23.9% and +24.4%.)
+/// there counts what the finer levels already counted: +10.8% and +17.4%. (With octant maxima
+/// at the finest level, before d8a90d3: +18.7% and +19.2%, the mutation +23.9% and +24.4%.)
 #[test]
 fn a_corner_at_r_max_5_counts_no_octant_the_finer_levels_counted() {
     for (w, h) in [(128, 96), (256, 192)] {
         let (ao, truth) = corner(w, h, 5.0, 16);
         eprintln!("{w}x{h}: horizon {ao:.4}, closed form {truth:.4}, ratio {:.3}", ao / truth);
-        assert!((ao / truth - 1.0).abs() < 0.18, "{w}x{h}: horizon {ao} against the closed form {truth}");
+        assert!((ao / truth - 1.0).abs() < 0.15, "{w}x{h}: horizon {ao} against the closed form {truth}");
     }
 }
 
 /// The finest lines integrate the definition along each line, so more samples only refine it:
 /// with one level and the radius within `r_max` (the finest pass covers all of it), normals
 /// from depth, the floor's mean relative |error| against the closed form falls from 4 to 16 to
-/// 64 samples (measured 67%, 24%, 14%), and is below 30% at 16. Octant maxima over 16 of the
+/// 64 samples (measured 66%, 25%, 18%), and is below 30% at 16. Octant maxima over 16 of the
 /// Poisson disk's samples (the estimator before the lines) measured 40% there. (With the
-/// G-buffer's normals: 73%, 29%, 20%.)
+/// G-buffer's normals: 71%, 30%, 21%.)
 #[test]
 fn more_finest_samples_bring_the_finest_lines_closer_to_the_corner_closed_form() {
     let mut report = Vec::new();

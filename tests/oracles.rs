@@ -432,28 +432,25 @@ fn each_estimators_bias_at_a_corner_and_a_step_has_its_measured_sign_and_size() 
     type Case<'a> = (&'static str, Vec<Prim>, Camera, Box<dyn Fn(Vec3) -> (f32, f32) + 'a>, [(f32, f32, f32); 2]);
     let cases: Vec<Case> = vec![
         // Measured: published bias +12.7% (each neighbour on the wall counts at its full
-        // cosine), mean |error| 22.7%; horizon +10.3%, 13.3% (the finest lines reach the disc's
-        // edge, and level 1's ring hides only what its 4 inner diagonals see, at 57% of that
-        // radius: +5.6%, 8.3% with the lines' steps at midpoints; +18.7% when the finest level
-        // took octant maxima, before d8a90d3, and +23.9% before the coarse octants without an
-        // inner sample took the others' inner horizon, 56ea8d8).
+        // cosine), mean |error| 22.7%; horizon +5.6%, 8.3% (the finest lines; +18.7% when the
+        // finest level took octant maxima, before d8a90d3, and +23.9% before the coarse
+        // octants without an inner sample took the others' inner horizon, 56ea8d8).
         (
             "inner corner",
             vec![floor, Prim::Plane { point: Vec3::ZERO, normal: Vec3::Z }],
             scene::camera(Vec3::new(0.0, 2.0, 4.0), Vec3::new(0.0, 0.0, 0.5), aspect, 0.1, 100.0),
             Box::new(|p: Vec3| (corner_closed_form(p.z), p.z)),
-            [(0.10, 0.155, 0.25), (0.08, 0.13, 0.16)],
+            [(0.10, 0.155, 0.25), (0.03, 0.08, 0.11)],
         ),
-        // Measured: published +10.7%, mean |error| 25.1%; horizon -8.3%, 12.4% (its 4 finest
-        // lines miss part of the face's azimuths; -15.5%, 17.3% with the lines' steps at
-        // midpoints, short of the disc's edge; -2.6% with octant maxima at the finest level,
+        // Measured: published +10.7%, mean |error| 25.1%; horizon -15.5%, 17.3% (its 4 finest
+        // lines miss part of the face's azimuths; -2.6% with octant maxima at the finest level,
         // +2.3% before the inner horizon's fill).
         (
             "step",
             vec![floor, Prim::Cuboid { min: Vec3::new(-20.0, 0.0, -20.0), max: Vec3::new(0.0, step_height, 20.0) }],
             scene::camera(Vec3::new(4.0, 2.5, 0.0), Vec3::new(0.5, 0.0, 0.0), aspect, 0.1, 100.0),
             Box::new(|p: Vec3| (interpolate(&step, p.x), p.x)),
-            [(0.085, 0.13, 0.27), (-0.11, -0.06, 0.15)],
+            [(0.085, 0.13, 0.27), (-0.18, -0.13, 0.20)],
         ),
     ];
     let mut e = common::engine(scene::raycast(&cases[0].1, &cases[0].2, w, h, 1.0));

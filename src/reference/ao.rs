@@ -366,7 +366,7 @@ fn ao_lines(fc: &CpuFrame, gbuffer: &GBuffer, depth: &[f32], p: [i32; 2], d: f32
         let dir = frame_rotated(fc, all[i * (all.len() / lines as usize)]);
         let (mut horizon, mut line, mut seen) = (0.0f32, 0.0, false);
         for j in 0..steps {
-            let t = r * (j + 1) as f32 / steps as f32;
+            let t = r * (j as f32 + 0.5) / steps as f32;
             let q = landing(p, dir * t);
             if q == p || q[0] < 0 || q[1] < 0 || q[0] >= w || q[1] >= h {
                 continue;
